@@ -30,6 +30,19 @@
 // ---- allocation counter -------------------------------------------------------------------
 // glibc's malloc family is interposed so that every heap allocation (operator new and Eigen's
 // aligned_malloc both end in malloc) is counted, but only while g_count_allocations is set.
+// AddressSanitizer owns malloc itself (interposing it crashes during test discovery), so under
+// ASan the counter is compiled out and the allocation test reports a skip.
+#if defined(__SANITIZE_ADDRESS__)
+#define COPLAN_COUNT_ALLOCATIONS 0
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define COPLAN_COUNT_ALLOCATIONS 0
+#endif
+#endif
+#ifndef COPLAN_COUNT_ALLOCATIONS
+#define COPLAN_COUNT_ALLOCATIONS 1
+#endif
+#if COPLAN_COUNT_ALLOCATIONS
 extern "C" {
 void* __libc_malloc(std::size_t);
 void* __libc_calloc(std::size_t, std::size_t);
@@ -70,6 +83,12 @@ int posix_memalign(void** p, std::size_t a, std::size_t n) {
   return *p ? 0 : 12;  // ENOMEM
 }
 }
+#else
+namespace {
+std::atomic<bool> g_count_allocations{false};
+std::atomic<long> g_allocations{0};
+}  // namespace
+#endif
 
 namespace {
 
@@ -750,6 +769,7 @@ TEST(NewtonEuler, GravityAndCoriolisIgnoreExternalWrenches) {
 }
 
 TEST(NewtonEuler, NoHeapAllocationPerCall) {
+  if (!COPLAN_COUNT_ALLOCATIONS) GTEST_SKIP() << "allocation counting needs malloc interposition, which AddressSanitizer forbids";
   const std::vector<RobotModel> robots = invertibleRobots();
   ASSERT_FALSE(robots.empty());
   std::mt19937_64 rng(15);

@@ -76,6 +76,9 @@ Workspace::Workspace(const RobotModel& model)
       c_mass(model.dof()),
       c_ms(model.dof()),
       c_j(model.dof()) {
+  // A default LLT has an indeterminate status (UBSan: invalid ComputationInfo on a move):
+  // factor the identity once so every member of a moved or copied workspace is initialised.
+  llt.compute(MatX::Identity(model.dof(), model.dof()));
   constants.resize(model.joints.size());
   for (std::size_t j = 0; j < model.joints.size(); ++j) {
     const Joint& joint = model.joints[j];
