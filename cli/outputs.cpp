@@ -97,7 +97,7 @@ ordered_json violationJson(const CollisionModel& model, const Violation& v) {
   j["joint"] = v.joint;
   j["name"] = v.name;
   j["time"] = v.time;
-  j["value"] = number(v.value);
+  j["value"] = number(v.value);  // null: infinite (a velocity jump)
   j["limit"] = number(v.limit);
   j["q"] = v.q.size() > 0 ? vecJson(v.q) : ordered_json::array();
   return j;
@@ -121,7 +121,11 @@ ordered_json verificationJson(const CollisionModel& model, const VerificationRep
   ordered_json j;
   j["verdict"] = toString(r.verdict);
   j["sample_count"] = r.sample_count;
+  j["check_rate"] = r.check_rate;
+  j["checked_states"] = r.checked_states;
+  j["chord_deviation"] = r.chord_deviation;
   j["violation_count"] = r.violation_count;
+  j["velocity_jumps"] = r.velocity_jumps;
   j["peak_torque_ratio"] = r.peakTorqueRatio();
   j["peak_velocity_ratio"] = r.peakVelocityRatio();
   j["peak_acceleration_ratio"] = r.peakAccelerationRatio();

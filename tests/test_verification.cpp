@@ -169,7 +169,9 @@ TEST(Verification, AccelerationAndPositionViolations) {
     qd << 0.5, 0.0;
     qdd.setZero();
   };
-  rep = verify(model, &dyn, beyond, 1.0);
+  VerifyOptions moving;
+  moving.require_rest = false;  // the sampler starts at speed
+  rep = verify(model, &dyn, beyond, 1.0, moving);
   EXPECT_EQ(rep.verdict, Verdict::PositionLimit);
   EXPECT_NEAR(rep.first_violation->time, (M_PI - 3.0) / 0.5, 2e-3);
   EXPECT_EQ(retime(model, &dyn, swing(robot)).status, RetimeStatus::NotNeeded);
@@ -203,7 +205,9 @@ TEST(Verification, CollisionFoundBetweenSamples) {
 
   const VerificationReport fine = verify(model, &dyn, traj);
   EXPECT_EQ(fine.verdict, Verdict::Collision);
-  EXPECT_NEAR(fine.first_violation->time, rep.first_violation->time, 0.05);
+  // The check grid does not depend on the output rate: the same first contact.
+  EXPECT_NEAR(fine.first_violation->time, rep.first_violation->time, 1e-3);
+  EXPECT_EQ(rep.sample_count, static_cast<int>(std::ceil(traj.duration() * coarse.sample_rate - 1e-9)) + 1);
   EXPECT_EQ(retime(model, &dyn, traj).status, RetimeStatus::NotRetimable);
 }
 
@@ -259,6 +263,91 @@ TEST(Verification, CriteriaAgainstConstantTorque) {
   VerifyOptions bad;
   bad.sample_rate = 0.0;
   EXPECT_THROW(verify(model, &dyn, rest, 1.0, bad), std::invalid_argument);
+  // The sane range, and sample counts beyond any integer refused before anything is allocated.
+  for (const double r : {1e-320, 0.5, 1e6, std::nan("")}) {
+    bad.sample_rate = r;
+    EXPECT_THROW(verify(model, &dyn, rest, 1.0, bad), std::invalid_argument) << r;
+  }
+  EXPECT_THROW(verify(model, &dyn, rest, 1e12, opt), std::invalid_argument);
+  EXPECT_THROW(verify(model, &dyn, rest, 1e300, opt), std::invalid_argument);
+}
+
+// Issue 11, item 3: the linear law's velocity jumps at its ends (and at every via point) are
+// infinite accelerations; the arm does not start from rest. Never verified, not retimable.
+TEST(Verification, VelocityJumpsAreInfiniteAccelerations) {
+  const RobotModel robot = loadRobot("planar2");
+  const CollisionModel model = scene(robot);
+  NewtonEulerDynamics dyn(model);
+  TimingRequest req;
+  req.law = TimeLaw::Linear;
+  req.limits = kinematicLimits(robot);
+  req.waypoints = {kQa, vec2(1.4, 1.2), kQb};
+  const Trajectory traj = parameterize(req);
+  const VerificationReport rep = verify(model, &dyn, traj);
+  EXPECT_EQ(rep.verdict, Verdict::AccelerationLimit);
+  ASSERT_TRUE(rep.first_violation);
+  EXPECT_EQ(rep.first_violation->time, 0.0);
+  EXPECT_TRUE(std::isinf(rep.first_violation->value));
+  EXPECT_GE(rep.velocity_jumps, 3);  // start, via point, end (per joint that moves)
+  EXPECT_GT(rep.count(Verdict::NotAtRest), 0);
+  EXPECT_EQ(retime(model, &dyn, traj).status, RetimeStatus::NotRetimable);
+
+  // As a plain sampler (no knowledge of the pieces), the jump at the via point is seen between
+  // the two checked states around it: finite-difference acceleration far over the limit.
+  VerifyOptions opt;
+  opt.require_rest = false;
+  const VerificationReport s = verify(
+      model, &dyn, [&](double t, Eigen::Ref<VecX> q, Eigen::Ref<VecX> qd, Eigen::Ref<VecX> qdd) { traj.evaluate(t, q, qd, qdd); },
+      traj.duration(), opt);
+  EXPECT_EQ(s.verdict, Verdict::AccelerationLimit);
+  ASSERT_TRUE(s.first_violation);
+  EXPECT_NEAR(s.first_violation->time, traj.waypointTime(1), 2e-3);
+  EXPECT_GT(s.first_violation->value, 10.0 * s.first_violation->limit);
+
+  // The trapezoid law through the same points is continuous in velocity: verified.
+  req.law = TimeLaw::Trapezoid;
+  req.path = PathMode::Blend;
+  const VerificationReport ok = verify(model, &dyn, parameterize(req));
+  EXPECT_TRUE(ok.verified()) << toString(ok.verdict);
+  EXPECT_EQ(ok.velocity_jumps, 0);
+}
+
+// Issue 11, item 1: q̇ that disagrees with the motion of q (here q moves, q̇ claims rest).
+TEST(Verification, InconsistentDerivatives) {
+  const RobotModel robot = loadRobot("planar2");
+  const CollisionModel model = scene(robot);
+  NewtonEulerDynamics dyn(model);
+  auto liar = [](double t, Eigen::Ref<VecX> q, Eigen::Ref<VecX> qd, Eigen::Ref<VecX> qdd) {
+    q << 0.5, 0.5 + 0.2 * t;  // 0.2 rad/s, within the limit
+    qd.setZero();
+    qdd.setZero();
+  };
+  const VerificationReport rep = verify(model, &dyn, liar, 1.0);
+  EXPECT_EQ(rep.verdict, Verdict::InconsistentDerivatives);
+  ASSERT_TRUE(rep.first_violation);
+  EXPECT_EQ(rep.first_violation->joint, 1);
+  EXPECT_EQ(rep.first_violation->time, 0.0);
+  EXPECT_NEAR(rep.first_violation->value, 0.2, 1e-9);  // velocity error, rad/s
+  EXPECT_EQ(rep.peakVelocityRatio(), 0.0);             // the columns alone look harmless
+
+  // Honest derivatives, started from rest by a short ramp: consistent, and the speed is seen.
+  auto honest = [](double t, Eigen::Ref<VecX> q, Eigen::Ref<VecX> qd, Eigen::Ref<VecX> qdd) {
+    const double a = 2.0, tr = 0.1;  // accelerate at a for tr, then cruise
+    const double s = t < tr ? 0.5 * a * t * t : 0.5 * a * tr * tr + a * tr * (t - tr);
+    q << 0.5, 0.5 + s;
+    qd << 0.0, t < tr ? a * t : a * tr;
+    qdd << 0.0, t < tr ? a : 0.0;
+  };
+  VerifyOptions opt;
+  opt.require_rest = false;  // it does not stop at the end
+  const VerificationReport ok = verify(model, &dyn, honest, 1.0, opt);
+  EXPECT_EQ(ok.count(Verdict::InconsistentDerivatives), 0);
+  EXPECT_EQ(ok.count(Verdict::AccelerationLimit), 0);
+  EXPECT_TRUE(ok.verified()) << toString(ok.verdict);
+  opt.require_rest = true;
+  const VerificationReport end = verify(model, &dyn, honest, 1.0, opt);
+  EXPECT_EQ(end.verdict, Verdict::NotAtRest);
+  EXPECT_DOUBLE_EQ(end.first_violation->time, 1.0);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -297,6 +386,41 @@ TEST(Pipeline, PlansTimesAndVerifies) {
   EXPECT_EQ(p.plan.waypoints, r.plan.waypoints);  // same seed, same path
   // Stopping at every waypoint takes longer than blending through them.
   EXPECT_GE(p.trajectory.duration(), r.trajectory.duration() - 1e-9);
+}
+
+// Issue 11, item 5: the collision verdict does not depend on the output rate. The blended
+// trajectory around the plate is verified at 1 kHz; at 1 Hz its straight chords between the
+// output samples cut through the plate, but the check follows the actual motion.
+TEST(Pipeline, CollisionVerdictDoesNotDependOnTheSampleRate) {
+  const RobotModel robot = loadRobot("planar2");
+  const CollisionModel model = plateScene(robot);
+  NewtonEulerDynamics dyn(model);
+  CollisionWorkspace ws(model);
+  int shown = 0;  // seeds whose 1 Hz chords cut the plate
+  for (std::uint32_t seed = 1; seed <= 12; ++seed) {
+    const PlanAndVerifyResult r = planAndVerify(model, pipelineRequest(seed));
+    ASSERT_EQ(r.status, PipelineStatus::Verified) << r.message;
+    VerifyOptions slow;
+    slow.sample_rate = 1.0;
+    const VerificationReport rep = verify(model, &dyn, r.trajectory, slow);
+    EXPECT_TRUE(rep.verified()) << "seed " << seed << ": " << toString(rep.verdict)
+                                << (rep.first_violation ? " " + rep.first_violation->name : "");
+    EXPECT_EQ(rep.sample_count, static_cast<int>(std::ceil(r.trajectory.duration() - 1e-9)) + 1);
+    EXPECT_GE(rep.check_rate, 1000.0);
+    EXPECT_GT(rep.chord_deviation, 0.0);
+    EXPECT_LT(rep.chord_deviation, 0.1 * slow.clearance);
+    // The old check (straight chords between the 1 Hz samples) would have found a collision.
+    MotionRequest mr;
+    mr.resolution = MotionResolution::DisplacementBound;
+    mr.max_displacement = 1e-3;
+    MotionResult mres;
+    bool chord_collides = false;
+    for (int k = 0; k + 1 < rep.sample_count; ++k)
+      chord_collides = chord_collides || !checkMotion(model, ws, rep.samples.q.col(k), rep.samples.q.col(k + 1), mr, mres);
+    shown += chord_collides;
+  }
+  EXPECT_GT(shown, 0) << "no 1 Hz chord cuts the plate: the test shows nothing";
+  std::printf("1 Hz chords through the plate on %d of 12 seeds; all verified\n", shown);
 }
 
 TEST(Pipeline, RetimesWhenTorqueLimited) {
@@ -454,6 +578,7 @@ TEST(Verification, UserMarginIsKeptBetweenSamples) {
   for (const double rate : {2.0, 1000.0}) {
     VerifyOptions opt;
     opt.check_torque = false;
+    opt.require_rest = false;  // a constant-speed sweep
     opt.sample_rate = rate;
     opt.collision.margin = 0.05;
     EXPECT_EQ(verify(model, nullptr, line, 1.0, opt).verdict, Verdict::Collision) << rate;

@@ -2,6 +2,7 @@
 #include "coplan/planner/pipeline.hpp"
 
 #include <chrono>
+#include <cmath>
 
 namespace coplan::planner {
 
@@ -106,7 +107,8 @@ PlanAndVerifyResult planAndVerify(const CollisionModel& model, const PlanRequest
                     std::to_string(g.limit) + ") at t = " + std::to_string(g.time) + " s";
     } else if (out.report.first_violation) {
       const Violation& v = *out.report.first_violation;
-      out.message = std::string(toString(v.kind)) + " at t = " + std::to_string(v.time) + " s: " + v.name;
+      out.message = std::string(toString(v.kind)) + " at t = " + std::to_string(v.time) + " s: " + v.name +
+                    (std::isinf(v.value) ? " (velocity jump: infinite acceleration)" : "");
     }
   }
   out.times.total = since(t_total);

@@ -293,6 +293,11 @@ void Trajectory::evaluateUnscaled(double tau, Eigen::Ref<VecX> q, Eigen::Ref<Vec
   const Piece& p = pieces_[static_cast<std::size_t>(std::max<std::ptrdiff_t>(0, it - starts_.begin() - 1))];
   // t = T belongs to the last piece's end exactly (at rest there), whatever the rounding of t0.
   const double s = tau >= T_ ? p.dur : std::clamp(tau - p.t0, 0.0, p.dur);
+  evaluatePiece(p, s, q, qd, qdd);
+}
+
+void Trajectory::evaluatePiece(const Piece& p, double s, Eigen::Ref<VecX> q, Eigen::Ref<VecX> qd,
+                               Eigen::Ref<VecX> qdd) const {
   if (!p.quadratic) {
     for (int j = 0; j < n_; ++j)
       profiles_[p.offset + static_cast<std::size_t>(j)].evaluate(s, q[j], qd[j], qdd[j]);
@@ -309,6 +314,28 @@ void Trajectory::evaluateUnscaled(double tau, Eigen::Ref<VecX> q, Eigen::Ref<Vec
       qd[j] = c.v1 - c.a * r;
     }
     qdd[j] = c.a;
+  }
+}
+
+void Trajectory::evaluateBefore(double t, Eigen::Ref<VecX> q, Eigen::Ref<VecX> qd,
+                                Eigen::Ref<VecX> qdd) const {
+  checkSize(q, n_, "q");
+  checkSize(qd, n_, "qd");
+  checkSize(qdd, n_, "qdd");
+  const double tau = t / scale_;
+  if (pieces_.empty() || tau <= 0.0 || tau > T_) {  // rest before 0 (and after T)
+    q = (pieces_.empty() || tau <= 0.0) ? q_start_ : q_end_;
+    qd.setZero();
+    qdd.setZero();
+    return;
+  }
+  // Last piece starting strictly before tau: the one that ends at tau when tau is a boundary.
+  const auto it = std::lower_bound(starts_.begin(), starts_.end(), tau);
+  const Piece& p = pieces_[static_cast<std::size_t>(std::max<std::ptrdiff_t>(0, it - starts_.begin() - 1))];
+  evaluatePiece(p, std::clamp(tau - p.t0, 0.0, p.dur), q, qd, qdd);
+  if (scale_ != 1.0) {
+    qd /= scale_;
+    qdd /= scale_ * scale_;
   }
 }
 

@@ -19,6 +19,8 @@ const char* toString(Verdict v) {
     case Verdict::AccelerationLimit: return "acceleration-limit";
     case Verdict::TorqueLimit: return "torque-limit";
     case Verdict::Collision: return "collision";
+    case Verdict::InconsistentDerivatives: return "inconsistent-derivatives";
+    case Verdict::NotAtRest: return "not-at-rest";
   }
   return "?";
 }
@@ -82,8 +84,21 @@ void VerifyOptions::validate() const {
     if (!(v > 0.0) || !std::isfinite(v))
       throw std::invalid_argument(std::string("VerifyOptions: ") + what + " must be positive and finite");
   };
-  positive(sample_rate, "sample_rate");
+  auto rate = [](double v, const char* what) {
+    if (!(v >= kMinSampleRate && v <= kMaxSampleRate)) {
+      std::ostringstream m;
+      m << "VerifyOptions: " << what << " must be within [" << kMinSampleRate << ", " << kMaxSampleRate
+        << "] Hz, got " << v;
+      throw std::invalid_argument(m.str());
+    }
+  };
+  rate(sample_rate, "sample_rate");
+  rate(min_check_rate, "min_check_rate");
   positive(clearance, "clearance");
+  if (!(position_resolution >= 0.0) || !std::isfinite(position_resolution))
+    throw std::invalid_argument("VerifyOptions: position_resolution must be finite and >= 0");
+  for (const double t : check_times)
+    if (!std::isfinite(t)) throw std::invalid_argument("VerifyOptions: check_times must be finite");
   if (!(clearance_period >= 0.0)) throw std::invalid_argument("VerifyOptions: clearance_period must be >= 0");
   if (!(beta >= 0.0 && beta <= 1.0)) throw std::invalid_argument("VerifyOptions: beta must be in [0, 1]");
   if (!(tolerance >= 0.0)) throw std::invalid_argument("VerifyOptions: tolerance must be >= 0");
@@ -134,6 +149,70 @@ void computeTorques(const CollisionModel& model, InverseDynamics& dyn, const Vec
 
 }  // namespace
 
+namespace {
+
+// Acceleration bound of a joint: speeding up within a_max, braking within d_max (actuator law).
+double accelerationBound(const JointLimits& l) { return std::max(l.a_max, l.d_max); }
+
+void addViolation(VerificationReport& rep, Violation v, bool win_ties) {
+  ++rep.counts[static_cast<std::size_t>(v.kind)];
+  ++rep.violation_count;
+  if (!rep.first_violation || v.time < rep.first_violation->time || (win_ties && v.time <= rep.first_violation->time))
+    rep.first_violation = std::move(v);
+  rep.verdict = rep.first_violation->kind;
+}
+
+// S = max over robots of sum_j R_j A_j (R_j the lever arm): between two states h apart, a
+// motion with |q̈_j| <= A_j stays within A_j h²/8 of the joint-space chord on every joint, so
+// no point of a robot (or of what it carries) is farther than S h²/8 from where the chord puts it.
+double chordConstant(const CollisionModel& model) {
+  const VecX& R = model.leverArms();
+  double S = 0.0;
+  for (int i = 0; i < model.robotCount(); ++i) {
+    double s = 0.0;
+    for (int j = 0; j < model.robot(i).dof(); ++j)
+      s += R[model.robotOffset(i) + j] * accelerationBound(model.robot(i).joints[static_cast<std::size_t>(j)].limits);
+    S = std::max(S, s);
+  }
+  return S;
+}
+
+struct CheckGrid {
+  double rate = 0.0;    // Hz, checked states at t = k / rate
+  long m = 1;           // checked intervals per output interval
+  long intervals = 1;   // checked intervals on [0, T]
+  long outputs = 2;     // kept samples: every m-th checked state and the end
+};
+
+CheckGrid checkGrid(double duration, const VerifyOptions& opt, double S) {
+  double needed = opt.min_check_rate;
+  // The chord deviation S h²/8 at most clearance/10.
+  if (opt.check_collision && S > 0.0) needed = std::max(needed, std::sqrt(S / (0.8 * opt.clearance)));
+  CheckGrid g;
+  const double m = std::ceil(needed / opt.sample_rate - 1e-9);  // >= 0, finite (validated rates)
+  if (!(m <= kMaxCheckedStates)) throw std::invalid_argument("verify: the check rate needed is out of range");
+  g.m = std::max(1L, static_cast<long>(m));
+  g.rate = opt.sample_rate * static_cast<double>(g.m);
+  const double x = std::ceil(duration * g.rate - 1e-9);  // compared as a double before any conversion
+  if (!(x <= kMaxCheckedStates)) {
+    std::ostringstream msg;
+    msg << "verify: " << duration << " s checked at " << g.rate << " Hz is " << x
+        << " states, more than the maximum of " << kMaxCheckedStates << " (lower the sample rate or split the trajectory)";
+    throw std::invalid_argument(msg.str());
+  }
+  g.intervals = std::max(1L, static_cast<long>(x));
+  g.outputs = (g.intervals - 1) / g.m + 2;
+  if (static_cast<double>(g.outputs) > kMaxOutputSamples) {
+    std::ostringstream msg;
+    msg << "verify: " << duration << " s at " << opt.sample_rate << " Hz is " << g.outputs
+        << " output samples, more than the maximum of " << kMaxOutputSamples << " (lower the sample rate)";
+    throw std::invalid_argument(msg.str());
+  }
+  return g;
+}
+
+}  // namespace
+
 VerificationReport verify(const CollisionModel& model, InverseDynamics* dynamics, const TrajectorySampler& sampler,
                           double duration, const VerifyOptions& opt) {
   opt.validate();
@@ -154,10 +233,12 @@ VerificationReport verify(const CollisionModel& model, InverseDynamics* dynamics
   rep.acceleration.assign(static_cast<std::size_t>(n), {});
   rep.criteria.beta = opt.beta;
 
-  const double h = 1.0 / opt.sample_rate;
-  const long intervals = std::max(1L, static_cast<long>(std::ceil(duration * opt.sample_rate - 1e-9)));
-  const long count = intervals + 1;
-  rep.sample_count = static_cast<int>(count);
+  const double S = chordConstant(model);
+  const CheckGrid grid = checkGrid(duration, opt, S);
+  const double hc = 1.0 / grid.rate;
+  rep.check_rate = grid.rate;
+  rep.sample_count = static_cast<int>(grid.outputs);
+  const long count = grid.outputs;
   if (opt.keep_samples) {
     rep.samples.t.resize(static_cast<std::size_t>(count));
     rep.samples.q.resize(n, count);
@@ -165,8 +246,13 @@ VerificationReport verify(const CollisionModel& model, InverseDynamics* dynamics
     rep.samples.qdd.resize(n, count);
     rep.samples.tau.setZero(n, count);
   }
+  // Extra checked times strictly inside (0, T), sorted.
+  std::vector<double> extra;
+  for (const double t : opt.check_times)
+    if (t > 0.0 && t < duration) extra.push_back(t);
+  std::sort(extra.begin(), extra.end());
 
-  VecX q(n), qd(n), qdd(n), tau = VecX::Zero(n), q_prev(n);
+  VecX q(n), qd(n), qdd(n), tau = VecX::Zero(n), q_prev(n), qd_prev(n);
   CollisionWorkspace cws(model);
   CollisionResult cres;
   cres.pairs.reserve(4);
@@ -178,28 +264,34 @@ VerificationReport verify(const CollisionModel& model, InverseDynamics* dynamics
   dist_req.stop_at_first = false;
   if (dist_req.level == CheckLevel::Spheres || dist_req.level == CheckLevel::Broadphase)
     dist_req.level = CheckLevel::Cascade;
-  // Continuous collision check (docs/planning.md, "Verification"). Samples are grouped into
-  // stretches over which no point moves more than the clearance c; the state closing a
-  // stretch is checked with a margin μ = f c / 2 (f = 2 when bodies may move towards each
-  // other). Every point of a stretch is within c/2 of one of its two end states, so a
-  // stretch whose ends both keep the margin is free; a stretch with a "near" end is checked
-  // exactly, chord by chord, by conservative advancement. The verdict is therefore exact, up
-  // to the contact tolerance of conservative advancement (MotionRequest::min_clearance).
+  // Continuous collision check (docs/planning.md, "Verification"). Checked states are grouped
+  // into stretches over which no point of the chord motion moves more than the clearance c;
+  // the state closing a stretch is checked with a margin μ = f (c/2 + δ) (f = 2 when bodies may
+  // move towards each other), δ = S h²/8 the largest distance of the actual motion from the
+  // chord motion between two checked states. Every point of a stretch is then within c/2 + δ of
+  // one of its two end states, so a stretch whose ends both keep the margin is free; a stretch
+  // with a "near" end is checked exactly, chord by chord, by conservative advancement with the
+  // margin f δ. The verdict is therefore exact up to δ (<= c/10) and the contact tolerance of
+  // conservative advancement (MotionRequest::min_clearance).
   const bool moving_pairs = opt.collision.self || opt.collision.robot_robot || opt.collision.object;
+  const double f_pairs = moving_pairs ? 2.0 : 1.0;
   const double half_c = 0.5 * opt.clearance;
+  const double delta = S * hc * hc / 8.0;
+  rep.chord_deviation = delta;
   // Verification must be exact: the conservative levels are promoted to the cascade, and the
   // user's margin is kept on top of the stretch margin.
   if (state_req.level == CheckLevel::Spheres || state_req.level == CheckLevel::Broadphase)
     state_req.level = CheckLevel::Cascade;
   CollisionRequest margin_req = state_req;
-  margin_req.margin = state_req.margin + (moving_pairs ? 2.0 : 1.0) * half_c;
+  margin_req.margin = state_req.margin + f_pairs * (half_c + delta);
   MotionRequest mreq;  // long chords: displacement-bound steps, each step state with the margin
   mreq.resolution = MotionResolution::DisplacementBound;
   mreq.max_displacement = opt.clearance;
   mreq.collision = margin_req;
-  MotionRequest exact_req;  // exact refinement
+  MotionRequest exact_req;  // exact refinement of the chord, kept δ away from contact
   exact_req.resolution = MotionResolution::ConservativeAdvancement;
   exact_req.collision = state_req;
+  exact_req.collision.margin = state_req.margin + f_pairs * delta;
   MotionResult mres;
   constexpr std::size_t kMaxStretch = 256;  // samples buffered before a stretch is closed anyway
   std::vector<VecX> stretch;                 // samples since the last checked state (first: it)
@@ -214,19 +306,35 @@ VerificationReport verify(const CollisionModel& model, InverseDynamics* dynamics
   const double tol = 1.0 + opt.tolerance;
 
   auto violate = [&](Verdict kind, int joint, const std::string& name, double t, const VecX& qv, double value,
-                     double limit) {
-    ++rep.counts[static_cast<std::size_t>(kind)];
-    ++rep.violation_count;
-    if (!rep.first_violation || t < rep.first_violation->time)
-      rep.first_violation = Violation{kind, joint, name, t, qv, value, limit};
-  };
+                     double limit) { addViolation(rep, Violation{kind, joint, name, t, qv, value, limit}, false); };
 
-  for (long k = 0; k < count; ++k) {
-    const double t = k == intervals ? duration : static_cast<double>(k) * h;
+  std::size_t ei = 0;
+  long k = 0;          // next grid index
+  long out = 0;        // next output column
+  bool first = true;
+  for (;;) {
+    const double tg = k == grid.intervals ? duration : static_cast<double>(k) * hc;
+    const double eps_t = 1e-12 * std::max(1.0, tg);
+    double t = tg;
+    bool on_grid = true;
+    if (ei < extra.size() && extra[ei] < tg - eps_t) {
+      t = extra[ei++];
+      on_grid = false;
+    } else {
+      while (ei < extra.size() && extra[ei] <= tg + eps_t) ++ei;  // the grid state covers it
+    }
+    const bool last = on_grid && k == grid.intervals;
+    const bool output = on_grid && (k % grid.m == 0 || last);
+    ++rep.checked_states;
+
     sampler(t, q, qd, qdd);
-    if (opt.check_torque) computeTorques(model, *dynamics, q, qd, qdd, tau);
+    if (opt.check_torque) {
+      dynamics->prepare(t, q, qd, qdd);
+      computeTorques(model, *dynamics, q, qd, qdd, tau);
+    }
 
     double L = 0.0;
+    const double dt = t - t_prev;
     for (int j = 0; j < n; ++j) {
       const JointLimits& l = joints[static_cast<std::size_t>(j)].limits;
       const std::string& name = joints[static_cast<std::size_t>(j)].name;
@@ -250,12 +358,25 @@ VerificationReport verify(const CollisionModel& model, InverseDynamics* dynamics
         if (rt > tol) violate(Verdict::TorqueLimit, j, name, t, q, std::abs(tau[j]), l.effort_max);
         L += rt * rt;
       }
+      // Between the previous checked state and this one: what q̇ and q say about q̈.
+      if (!first && dt > 0.0) {
+        const double A = accelerationBound(l);
+        const double dv = std::abs(qd[j] - qd_prev[j]);
+        const double fd = dv / dt;  // least peak |q̈| of any motion with these two velocities
+        if (fd / A > pa.ratio) pa = {fd / A, t_prev};
+        if (dv > A * dt * tol + 1e-9 * l.v_max) {
+          violate(Verdict::AccelerationLimit, j, name, t_prev, q_prev, fd, A);
+        } else {
+          const double e = std::abs(q[j] - q_prev[j] - 0.5 * dt * (qd[j] + qd_prev[j]));
+          if (e > 0.25 * A * dt * dt * tol + opt.position_resolution)
+            violate(Verdict::InconsistentDerivatives, j, name, t_prev, q_prev, e / dt, 0.25 * A * dt);
+        }
+      }
+      if (opt.require_rest && (first || last) && std::abs(qd[j]) > opt.tolerance * l.v_max)
+        violate(Verdict::NotAtRest, j, name, t, q, std::abs(qd[j]), 0.0);
     }
-    // SPEC table 3.1, trapezoid rule.
-    if (k > 0) {
-      const double dt = t - t_prev;
-      rep.criteria.quadratic_effort += 0.5 * (L + L_prev) * dt;
-    }
+    // SPEC table 3.1, trapezoid rule over the checked states.
+    if (!first) rep.criteria.quadratic_effort += 0.5 * (L + L_prev) * dt;
     L_prev = L;
 
     if (opt.check_collision && !collision_found) {
@@ -280,8 +401,8 @@ VerificationReport verify(const CollisionModel& model, InverseDynamics* dynamics
         rep.collision_states += mres.states_checked;
         if (mres.valid) return false;
         collision_found = true;
-        // Conservative advancement stops within min_clearance of the contact; walk on from
-        // there in steps of min_clearance to report a configuration that does collide.
+        // Conservative advancement stops within min_clearance (+ the margin) of the contact;
+        // walk on from there in steps of min_clearance to report a configuration that does collide.
         double f = mres.last_valid;
         std::string name =
             mres.states_checked > 0 ? pairName(model, mres.collision) : "motion check gave up (max_checks)";
@@ -313,7 +434,7 @@ VerificationReport verify(const CollisionModel& model, InverseDynamics* dynamics
         stretch_t.erase(stretch_t.begin(), stretch_t.end() - 1);
         stretch_displacement = 0.0;
       };
-      if (k == 0) {
+      if (first) {
         stretch.assign(1, q);
         stretch_t.assign(1, t);
         last_near = !keepsMargin(q, t);
@@ -335,7 +456,7 @@ VerificationReport verify(const CollisionModel& model, InverseDynamics* dynamics
           stretch.push_back(q);
           stretch_t.push_back(t);
           stretch_displacement += d;
-          if (stretch_displacement >= half_c || k == intervals || stretch.size() > kMaxStretch) closeStretch();
+          if (stretch_displacement >= half_c || last || stretch.size() > kMaxStretch) closeStretch();
         }
       }
       if (opt.clearance_period > 0.0 && t >= next_distance_time) {
@@ -350,15 +471,22 @@ VerificationReport verify(const CollisionModel& model, InverseDynamics* dynamics
       }
     }
 
-    if (opt.keep_samples) {
-      rep.samples.t[static_cast<std::size_t>(k)] = t;
-      rep.samples.q.col(k) = q;
-      rep.samples.qd.col(k) = qd;
-      rep.samples.qdd.col(k) = qdd;
-      rep.samples.tau.col(k) = tau;
+    if (output && opt.keep_samples && out < count) {
+      rep.samples.t[static_cast<std::size_t>(out)] = t;
+      rep.samples.q.col(out) = q;
+      rep.samples.qd.col(out) = qd;
+      rep.samples.qdd.col(out) = qdd;
+      rep.samples.tau.col(out) = tau;
     }
+    if (output) ++out;
     q_prev = q;
+    qd_prev = qd;
     t_prev = t;
+    first = false;
+    if (on_grid) {
+      if (last) break;
+      ++k;
+    }
   }
   if (collision_found) rep.min_clearance = 0.0;
 
@@ -374,12 +502,39 @@ VerificationReport verify(const CollisionModel& model, InverseDynamics* dynamics
   if (trajectory.dof() != model.dof())
     throw std::invalid_argument("verify: trajectory has " + std::to_string(trajectory.dof()) +
                                 " joints, the scene's robots " + std::to_string(model.dof()));
-  return verify(
+  VerificationReport rep = verify(
       model, dynamics,
       [&trajectory](double t, Eigen::Ref<VecX> q, Eigen::Ref<VecX> qd, Eigen::Ref<VecX> qdd) {
         trajectory.evaluate(t, q, qd, qdd);
       },
       trajectory.duration(), options);
+  // Velocity jumps at the piece boundaries, at 0 (rest before) and at the end (rest after).
+  const auto t0 = std::chrono::steady_clock::now();
+  const int n = model.dof();
+  const std::vector<JointInfo> joints = stackedJoints(model);
+  VecX ql(n), qdl(n), qddl(n), qr(n), qdr(n), qddr(n);
+  std::vector<double> bounds{0.0};
+  for (int p = 1; p < trajectory.pieceCount(); ++p) bounds.push_back(trajectory.pieceStart(p));
+  bounds.push_back(trajectory.duration());
+  for (std::size_t b = 0; b < bounds.size(); ++b) {
+    const double tb = bounds[b];
+    const bool end = b + 1 == bounds.size();
+    trajectory.evaluateBefore(tb, ql, qdl, qddl);
+    trajectory.evaluate(tb, qr, qdr, qddr);
+    if (end) qdr.setZero();  // at rest after the end
+    for (int j = 0; j < n; ++j) {
+      const JointLimits& l = joints[static_cast<std::size_t>(j)].limits;
+      if (std::abs(qdr[j] - qdl[j]) > 1e-9 * l.v_max) {
+        ++rep.velocity_jumps;
+        addViolation(rep,
+                     Violation{Verdict::AccelerationLimit, j, joints[static_cast<std::size_t>(j)].name, tb, qr,
+                               std::numeric_limits<double>::infinity(), accelerationBound(l)},
+                     true);
+      }
+    }
+  }
+  rep.time += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return rep;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -395,7 +550,11 @@ RetimeResult retime(const CollisionModel& model, InverseDynamics* dynamics, cons
   };
   out.peak_ratio = peak(out.report);
   if (out.report.verified()) return out;
-  if (out.report.count(Verdict::PositionLimit) > 0 || out.report.count(Verdict::Collision) > 0) {
+  // Time scaling keeps the path (position limits, collisions), never brings q̇ to 0 where it is
+  // not, and never makes a velocity jump finite or inconsistent derivatives consistent.
+  if (out.report.count(Verdict::PositionLimit) > 0 || out.report.count(Verdict::Collision) > 0 ||
+      out.report.count(Verdict::InconsistentDerivatives) > 0 || out.report.count(Verdict::NotAtRest) > 0 ||
+      out.report.velocity_jumps > 0) {
     out.status = RetimeStatus::NotRetimable;
     return out;
   }
@@ -408,7 +567,8 @@ RetimeResult retime(const CollisionModel& model, InverseDynamics* dynamics, cons
     VecX q(n), qd(n), qdd(n), tau(n), qd_slow(n);
     const VecX zero = VecX::Zero(n);
     const double T = trajectory.duration(), h = 1.0 / options.sample_rate;
-    const long intervals = std::max(1L, static_cast<long>(std::ceil(T * options.sample_rate - 1e-9)));
+    // out.report.sample_count samples were taken at this rate, so the count is in range.
+    const long intervals = std::max(1L, static_cast<long>(out.report.sample_count) - 1);
     for (long k = 0; k <= intervals && !out.gravity_violation; ++k) {
       const double t = k == intervals ? T : static_cast<double>(k) * h;
       trajectory.evaluate(t, q, qd, qdd);

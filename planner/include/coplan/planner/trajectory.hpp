@@ -65,6 +65,9 @@ class Trajectory {
   /// Position, velocity, acceleration of every joint at time t (s); outputs must have size dof()
   /// (throws std::invalid_argument otherwise). No allocation.
   void evaluate(double t, Eigen::Ref<VecX> q, Eigen::Ref<VecX> qd, Eigen::Ref<VecX> qdd) const;
+  /// The limit from the left at t: the piece ending at t (rest at q(0) for t <= 0). Differs
+  /// from evaluate(t) only where a law's velocity or acceleration jumps (piece boundaries).
+  void evaluateBefore(double t, Eigen::Ref<VecX> q, Eigen::Ref<VecX> qd, Eigen::Ref<VecX> qdd) const;
   /// Convenience wrappers (allocate the result).
   VecX position(double t) const;
   VecX velocity(double t) const;
@@ -102,6 +105,8 @@ class Trajectory {
 
   void evaluateUnscaled(double tau, Eigen::Ref<VecX> q, Eigen::Ref<VecX> qd,
                         Eigen::Ref<VecX> qdd) const;
+  void evaluatePiece(const Piece& p, double s, Eigen::Ref<VecX> q, Eigen::Ref<VecX> qd,
+                     Eigen::Ref<VecX> qdd) const;
 
   int n_ = 0;
   double T_ = 0.0, scale_ = 1.0;

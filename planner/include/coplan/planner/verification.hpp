@@ -26,6 +26,10 @@ class InverseDynamics {
   virtual int robotCount() const = 0;
   virtual void compute(int robot, const Eigen::Ref<const VecX>& q, const Eigen::Ref<const VecX>& qd,
                        const Eigen::Ref<const VecX>& qdd, Eigen::Ref<VecX> tau) = 0;
+  /// Called by verify() once per checked state, with the stacked state, before the compute()
+  /// calls of that state: a load shared by several robots (a carried object) is set up here.
+  virtual void prepare(double /*t*/, const Eigen::Ref<const VecX>& /*q*/, const Eigen::Ref<const VecX>& /*qd*/,
+                       const Eigen::Ref<const VecX>& /*qdd*/) {}
 };
 
 /// Rigid payload held at a robot's grasp point (dynamics::withPayload).
@@ -59,11 +63,46 @@ class NewtonEulerDynamics : public InverseDynamics {
 /// Any trajectory: fills q, q̇, q̈ (stacked, size dof) at time t in [0, duration].
 using TrajectorySampler = std::function<void(double t, Eigen::Ref<VecX> q, Eigen::Ref<VecX> qd, Eigen::Ref<VecX> qdd)>;
 
-enum class Verdict { Verified, PositionLimit, VelocityLimit, AccelerationLimit, TorqueLimit, Collision };
+/// Kinds of violation. InconsistentDerivatives: the sampled q̇ disagrees with the motion of q
+/// between two checked states by more than a motion within the acceleration limits allows;
+/// NotAtRest: q̇ != 0 at the start or the end (VerifyOptions::require_rest).
+enum class Verdict {
+  Verified,
+  PositionLimit,
+  VelocityLimit,
+  AccelerationLimit,
+  TorqueLimit,
+  Collision,
+  InconsistentDerivatives,
+  NotAtRest,
+};
 const char* toString(Verdict v);
+constexpr std::size_t kVerdictCount = 8;
+
+/// Sane range of VerifyOptions::sample_rate and min_check_rate (Hz), and the largest number of
+/// checked states and of kept (output) samples one verification may take; beyond them verify()
+/// throws std::invalid_argument (the counts are compared as doubles before any conversion).
+constexpr double kMinSampleRate = 1.0;
+constexpr double kMaxSampleRate = 1e5;
+constexpr double kMaxCheckedStates = 2e7;
+constexpr double kMaxOutputSamples = 2e6;
 
 struct VerifyOptions {
-  double sample_rate = 1000.0;   ///< Hz; samples at t = k/rate and at the end time
+  /// Output rate, Hz: the kept samples (Samples, trajectory.csv rows) are at t = k/rate and at
+  /// the end time. In [kMinSampleRate, kMaxSampleRate].
+  double sample_rate = 1000.0;
+  /// Limits, torques and collision are checked on a finer grid when needed: the check rate is
+  /// sample_rate × m, m the smallest integer making it >= min_check_rate and fine enough that
+  /// the motion leaves the joint-space chord between two checked states by at most clearance/10
+  /// (docs/planning.md §Verification). So the verdict does not depend on the output rate.
+  double min_check_rate = 1000.0;
+  /// Extra times (s, within [0, duration]) checked besides the grid, e.g. the rows of a
+  /// trajectory file; not kept as output samples.
+  std::vector<double> check_times;
+  /// The task is rest to rest: q̇ must be 0 (within tolerance × v_max) at t = 0 and at the end.
+  bool require_rest = true;
+  /// Absolute resolution of the positions (rad or m) in the consistency test of q against q̇.
+  double position_resolution = 1e-9;
   bool check_collision = true;
   /// Continuous check: a state is checked whenever the displacement bound accumulated since
   /// the last checked state reaches clearance/2, and a sample interval whose own bound exceeds
@@ -116,12 +155,16 @@ struct VerificationReport {
   Verdict verdict = Verdict::Verified;
   std::optional<Violation> first_violation;  ///< earliest in time
   int violation_count = 0;                   ///< samples (or intervals) with a violation
-  std::array<int, 6> counts{};               ///< violations per Verdict (index: enum value)
+  std::array<int, kVerdictCount> counts{};   ///< violations per Verdict (index: enum value)
+  int velocity_jumps = 0;                    ///< velocity discontinuities (infinite acceleration)
   std::vector<JointPeak> torque, velocity, acceleration;  ///< per stacked joint
   double min_clearance = std::numeric_limits<double>::infinity();  ///< m, decimated samples
   double min_clearance_time = 0.0;
   Criteria criteria;
-  int sample_count = 0;
+  int sample_count = 0;        ///< kept (output) samples
+  long checked_states = 0;     ///< states checked for limits and torques (>= sample_count)
+  double check_rate = 0.0;     ///< Hz, the grid of checked states
+  double chord_deviation = 0.0;  ///< m, bound on a point's distance from the chord motion (margin added)
   long collision_states = 0;   ///< states checked for collision
   long distance_queries = 0;
   double time = 0.0;           ///< s spent verifying
@@ -136,9 +179,17 @@ struct VerificationReport {
 
 /// Samples and checks `sampler` on [0, duration]. `model` supplies limits, offsets and
 /// collision geometry; `dynamics` (may be null when !options.check_torque) the torques.
-/// Throws std::invalid_argument for sizes that disagree with the model.
+/// Between two consecutive checked states (times t_a < t_b, h = t_b − t_a), per joint with
+/// A = max(a_max, d_max): |q̇_b − q̇_a| <= A h (else AccelerationLimit, value the finite-
+/// difference acceleration) and |q_b − q_a − h (q̇_a + q̇_b)/2| <= A h²/4 (else
+/// InconsistentDerivatives): both hold for every motion whose |q̈| stays within A.
+/// Throws std::invalid_argument for sizes that disagree with the model, bad options, or more
+/// than kMaxCheckedStates / kMaxOutputSamples samples.
 VerificationReport verify(const CollisionModel& model, InverseDynamics* dynamics, const TrajectorySampler& sampler,
                           double duration, const VerifyOptions& options = {});
+/// A Trajectory is at rest before 0 and after its duration: besides the sampled checks, the
+/// velocity is compared just before and just after every piece boundary (and 0 and the end);
+/// a jump is an AccelerationLimit violation of infinite value (Violation::value = +inf).
 VerificationReport verify(const CollisionModel& model, InverseDynamics* dynamics, const Trajectory& trajectory,
                           const VerifyOptions& options = {});
 
