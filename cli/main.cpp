@@ -128,7 +128,7 @@ int run(int argc, char** argv) {
   auto* pv_tl_opt = pv->add_option("--time-limit", pv_time_limit, "Planning time limit, s (default: the scene's)")
                         ->type_name("S")
                         ->check(CLI::PositiveNumber);
-  auto* pv_rate_opt = pv->add_option("--sample-rate", pv_rate, "Verification sample rate, Hz (default: the scene's)")
+  auto* pv_rate_opt = pv->add_option("--sample-rate", pv_rate, "Output sample rate of the verification, Hz, 1 .. 100000 (default: the scene's)")
                           ->type_name("HZ")
                           ->check(CLI::PositiveNumber);
   pv->add_flag("--no-simplify", pv_args.no_simplify, "Keep the planner's raw path");
@@ -140,13 +140,15 @@ int run(int argc, char** argv) {
   double verify_rate = 0.0;
   auto* verify = app.add_subcommand("verify", "Verify a trajectory CSV against a scene: limits, torques, collisions");
   verify->footer(
-      "TRAJ.csv: header t, ROBOT.q1.. and optionally ROBOT.qd1.., ROBOT.qdd1.. (any column order;\n"
-      "missing qd/qdd by central differences, zero at the ends); t strictly increasing.\n"
-      "Between rows: cubic Hermite on q, linear on qd and qdd. Exit code 0 verified; 1 not\n"
-      "verified; 2 bad input.");
+      "TRAJ.csv: header t, ROBOT.q1.. and optionally ROBOT.qd1.., ROBOT.qdd1.. (any column order);\n"
+      "t strictly increasing. Positions only: a C2 cubic spline clamped at rest; with qd: cubic\n"
+      "Hermite on q and qd (qdd given or from differences of qd, linear between rows). Every row is\n"
+      "checked, and limits, torques and collision at least at 1 kHz whatever --sample-rate\n"
+      "(the output rate, 1 Hz .. 100 kHz). qd must agree with q (docs/cli.md). Exit code 0\n"
+      "verified; 1 not verified; 2 bad input.");
   verify->add_option("SCENE", verify_args.scene, "Scene file")->required()->type_name("FILE");
   verify->add_option("TRAJ", verify_args.trajectory, "Trajectory CSV")->required()->type_name("FILE");
-  auto* verify_rate_opt = verify->add_option("--sample-rate", verify_rate, "Sample rate, Hz (default: the scene's)")
+  auto* verify_rate_opt = verify->add_option("--sample-rate", verify_rate, "Output sample rate, Hz, 1 .. 100000 (default: the scene's)")
                               ->type_name("HZ")
                               ->check(CLI::PositiveNumber);
   verify->add_option("--out", verify_args.out, "Write report.json and torques.csv into DIR")->type_name("DIR");

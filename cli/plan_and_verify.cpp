@@ -8,10 +8,12 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <memory>
 #include <sstream>
 
 #include "commands.hpp"
 #include "coplan/geometry/scene.hpp"
+#include "coplan/planner/carried_load.hpp"
 #include "coplan/planner/cooperative.hpp"
 #include "coplan/planner/pipeline.hpp"
 #include "coplan/planner/scene_request.hpp"
@@ -305,7 +307,11 @@ namespace {
 struct TrajectoryTable {
   std::vector<double> t;
   std::vector<VecX> q, qd, qdd;  // stacked
+  bool has_qd = false, has_qdd = false;
 };
+
+constexpr double kMaxMagnitude = 1e9;   // |value| of any field (keeps every product finite)
+constexpr double kMinRowSpacing = 1e-6;  // s between rows
 
 TrajectoryTable readTrajectoryCsv(const std::string& path, const CollisionModel& model) {
   std::ifstream in(path, std::ios::binary);
@@ -346,6 +352,8 @@ TrajectoryTable readTrajectoryCsv(const std::string& path, const CollisionModel&
   if (!col.count("t")) throw UsageError(path + ":1:1: header: missing column 't'");
   const int ct = col["t"];
   const auto cq = columns("q", true), cqd = columns("qd", false), cqdd = columns("qdd", false);
+  if (cqd.empty() && !cqdd.empty())
+    throw UsageError(path + ":1:1: header: qdd columns without qd columns (give q, q and qd, or q, qd and qdd)");
   std::vector<bool> used(names.size(), false);
   used[static_cast<std::size_t>(ct)] = true;
   for (const auto* cols : {&cq, &cqd, &cqdd})
@@ -358,6 +366,8 @@ TrajectoryTable readTrajectoryCsv(const std::string& path, const CollisionModel&
   std::size_t last = lines.size();
   while (last > 1 && trim(lines[last - 1]).empty()) --last;
   TrajectoryTable tab;
+  tab.has_qd = !cqd.empty();
+  tab.has_qdd = !cqdd.empty();
   for (std::size_t li = 1; li < last; ++li) {
     const std::string where = path + ":" + std::to_string(li + 1) + ":";
     const auto f = splitCommas(trim(lines[li]));
@@ -366,38 +376,97 @@ TrajectoryTable readTrajectoryCsv(const std::string& path, const CollisionModel&
                        std::to_string(trim(lines[li]).empty() ? 0 : f.size()));
     auto value = [&](int c) {
       double v = 0.0;
-      if (!parseFiniteDouble(f[static_cast<std::size_t>(c)], v))
-        throw UsageError(where + std::to_string(c + 1) + ": column '" + names[static_cast<std::size_t>(c)] +
-                         "': not a finite number: '" + f[static_cast<std::size_t>(c)] + "'");
+      const std::string& text = f[static_cast<std::size_t>(c)];
+      const std::string& cname = names[static_cast<std::size_t>(c)];
+      if (!parseFiniteDouble(text, v))
+        throw UsageError(where + std::to_string(c + 1) + ": column '" + cname + "': not a finite number: '" + text + "'");
+      if (!(std::abs(v) <= kMaxMagnitude))
+        throw UsageError(where + std::to_string(c + 1) + ": column '" + cname + "': value " + text +
+                         " out of range (|value| <= 1e9)");
       return v;
     };
     const double t = value(ct);
     if (!tab.t.empty() && !(t > tab.t.back()))
       throw UsageError(where + std::to_string(ct + 1) + ": t = " + f[static_cast<std::size_t>(ct)] +
                        " is not greater than the previous row's");
+    if (!tab.t.empty() && !(t - tab.t.back() >= kMinRowSpacing))
+      throw UsageError(where + std::to_string(ct + 1) + ": t = " + f[static_cast<std::size_t>(ct)] +
+                       " is less than 1e-6 s after the previous row's");
     tab.t.push_back(t);
-    VecX q(n), qd(n), qdd(n);
+    VecX q(n), qd = VecX::Zero(n), qdd = VecX::Zero(n);
     for (int k = 0; k < n; ++k) {
       q[k] = value(cq[static_cast<std::size_t>(k)]);
-      qd[k] = cqd.empty() ? 0.0 : value(cqd[static_cast<std::size_t>(k)]);
-      qdd[k] = cqdd.empty() ? 0.0 : value(cqdd[static_cast<std::size_t>(k)]);
+      if (tab.has_qd) qd[k] = value(cqd[static_cast<std::size_t>(k)]);
+      if (tab.has_qdd) qdd[k] = value(cqdd[static_cast<std::size_t>(k)]);
     }
     tab.q.push_back(q);
     tab.qd.push_back(qd);
     tab.qdd.push_back(qdd);
   }
   if (tab.t.size() < 2) throw UsageError(path + ": expected at least 2 rows, got " + std::to_string(tab.t.size()));
-  // Missing derivatives: central differences (SPEC appendix B) on the possibly non-uniform
-  // grid, v_i = (y_(i+1) − y_(i−1))/(t_(i+1) − t_(i−1)); zero at both ends (rest to rest).
   const std::size_t m = tab.t.size();
-  auto differentiate = [&](const std::vector<VecX>& y, std::vector<VecX>& d) {
-    d[0].setZero();
-    d[m - 1].setZero();
-    for (std::size_t i = 1; i + 1 < m; ++i) d[i] = (y[i + 1] - y[i - 1]) / (tab.t[i + 1] - tab.t[i - 1]);
-  };
-  if (cqd.empty()) differentiate(tab.q, tab.qd);
-  if (cqdd.empty()) differentiate(tab.qd, tab.qdd);
+  if (!tab.has_qd) {
+    // Positions only: the cubic spline through the rows, C2, clamped at rest (q̇ = 0 at both
+    // ends); its slopes solve h_i m_(i-1) + 2 (h_(i-1) + h_i) m_i + h_(i-1) m_(i+1) =
+    // 3 (h_i d_(i-1) + h_(i-1) d_i), d_i = (q_(i+1) − q_i)/h_i (Thomas algorithm).
+    std::vector<double> h(m - 1), c(m, 0.0);
+    for (std::size_t i = 0; i + 1 < m; ++i) h[i] = tab.t[i + 1] - tab.t[i];
+    std::vector<VecX> rhs(m, VecX::Zero(n));
+    std::vector<double> diag(m, 1.0), lo(m, 0.0), up(m, 0.0);
+    for (std::size_t i = 1; i + 1 < m; ++i) {
+      lo[i] = h[i];
+      diag[i] = 2.0 * (h[i - 1] + h[i]);
+      up[i] = h[i - 1];
+      rhs[i] = 3.0 * (h[i] * (tab.q[i] - tab.q[i - 1]) / h[i - 1] + h[i - 1] * (tab.q[i + 1] - tab.q[i]) / h[i]);
+    }
+    for (std::size_t i = 1; i < m; ++i) {  // forward sweep (row 0 and m−1: m = 0)
+      const double w = lo[i] / diag[i - 1];
+      diag[i] -= w * up[i - 1];
+      rhs[i] -= w * rhs[i - 1];
+    }
+    tab.qd[m - 1] = rhs[m - 1] / diag[m - 1];
+    for (std::size_t i = m - 1; i-- > 0;) tab.qd[i] = (rhs[i] - up[i] * tab.qd[i + 1]) / diag[i];
+    tab.qd[0].setZero();
+    tab.qd[m - 1].setZero();
+  }
+  if (tab.has_qd && !tab.has_qdd) {
+    // q̈ at the rows from the velocities: central differences inside, one-sided at the ends.
+    for (std::size_t i = 0; i < m; ++i) {
+      const std::size_t a = i == 0 ? 0 : i - 1, b = i + 1 == m ? m - 1 : i + 1;
+      tab.qdd[i] = (tab.qd[b] - tab.qd[a]) / (tab.t[b] - tab.t[a]);
+    }
+  }
   return tab;
+}
+
+/// The motion a table describes (docs/cli.md §verify): q by cubic Hermite interpolation of the
+/// rows' q and q̇ (q̇ given, or the clamped spline's slopes), q̇ its derivative; q̈ the
+/// spline's second derivative (positions only), else the rows' q̈ (given, or differenced)
+/// interpolated linearly. At a row's own time: the row's values.
+void evaluateTable(const TrajectoryTable& tab, double tt, Eigen::Ref<VecX> q, Eigen::Ref<VecX> qd,
+                   Eigen::Ref<VecX> qdd) {
+  tt = std::clamp(tt, tab.t.front(), tab.t.back());
+  std::size_t i = static_cast<std::size_t>(std::upper_bound(tab.t.begin(), tab.t.end(), tt) - tab.t.begin());
+  i = i == 0 ? 0 : i - 1;
+  if (i + 1 >= tab.t.size()) i = tab.t.size() - 2;
+  const double h = tab.t[i + 1] - tab.t[i], s = std::clamp((tt - tab.t[i]) / h, 0.0, 1.0);
+  const double s2 = s * s, s3 = s2 * s;
+  const VecX &q0 = tab.q[i], &q1 = tab.q[i + 1], &v0 = tab.qd[i], &v1 = tab.qd[i + 1];
+  q = (2 * s3 - 3 * s2 + 1) * q0 + (s3 - 2 * s2 + s) * h * v0 + (-2 * s3 + 3 * s2) * q1 + (s3 - s2) * h * v1;
+  qd = ((6 * s2 - 6 * s) * (q0 - q1)) / h + (3 * s2 - 4 * s + 1) * v0 + (3 * s2 - 2 * s) * v1;
+  if (!tab.has_qd)
+    qdd = ((12 * s - 6) * (q0 - q1)) / (h * h) + ((6 * s - 4) * v0 + (6 * s - 2) * v1) / h;
+  else
+    qdd = (1 - s) * tab.qdd[i] + s * tab.qdd[i + 1];
+  if (s == 0.0) {  // the row itself, exactly
+    q = q0;
+    qd = v0;
+    if (tab.has_qd) qdd = tab.qdd[i];
+  } else if (s == 1.0) {
+    q = q1;
+    qd = v1;
+    if (tab.has_qd) qdd = tab.qdd[i + 1];
+  }
 }
 
 }  // namespace
@@ -406,63 +475,80 @@ int runVerify(const VerifyArgs& args) {
   const Scene scene = loadScene(args.scene);
   const CollisionModel model(scene.collision, scene.source);
   const TrajectoryTable tab = readTrajectoryCsv(args.trajectory, model);
-  std::vector<std::optional<planner::Payload>> payloads;
+  // Dynamics: the scene's payload, or for a cooperative scene the object's load split between
+  // its carriers as plan-and-verify does (minimum norm), the object's motion from the robots.
+  std::unique_ptr<InverseDynamics> dynamics;
+  CarriedLoadDynamics* carried = nullptr;
+  VerifyOptions opt;
   try {
-    payloads = scenePayloads(scene, model);
+    if (scene.cooperative()) {
+      const CooperativeRequest creq = cooperativeRequestFromScene(scene, model);
+      auto d = std::make_unique<CarriedLoadDynamics>(model, creq.carriers, creq.object, creq.T_world_object_start,
+                                                    creq.g_world);
+      carried = d.get();
+      dynamics = std::move(d);
+      opt.collision.object = creq.carriers.front().rigid;  // as planCooperative
+    } else {
+      dynamics = std::make_unique<NewtonEulerDynamics>(model, scenePayloads(scene, model));
+    }
   } catch (const std::invalid_argument& e) {
     throw UsageError(e.what());
   }
-  NewtonEulerDynamics dynamics(model, payloads);
-  VerifyOptions opt;
   opt.sample_rate = args.sample_rate ? *args.sample_rate : scene.task.time_law.sample_rate;
+  // Time starts at the first row (t0 subtracted); every row is a checked state.
+  const double t0 = tab.t.front(), duration = tab.t.back() - t0;
+  for (const double t : tab.t) opt.check_times.push_back(t - t0);
   try {
     opt.validate();
   } catch (const std::invalid_argument& e) {
-    throw UsageError(e.what());
+    throw UsageError((args.sample_rate ? std::string("--sample-rate: ") : args.scene + ": task.time_law.sample_rate: ") +
+                     e.what());
   }
-  // Time starts at the first row (t0 subtracted). Between rows: cubic Hermite on q with the
-  // rows' qd, linear on qd and qdd; at a row's own time the row's values exactly.
-  const double t0 = tab.t.front(), duration = tab.t.back() - t0;
   const TrajectorySampler sampler = [&](double t, Eigen::Ref<VecX> q, Eigen::Ref<VecX> qd, Eigen::Ref<VecX> qdd) {
-    const double tt = std::clamp(t + t0, tab.t.front(), tab.t.back());
-    std::size_t i = static_cast<std::size_t>(std::upper_bound(tab.t.begin(), tab.t.end(), tt) - tab.t.begin());
-    i = i == 0 ? 0 : i - 1;
-    if (i + 1 >= tab.t.size()) i = tab.t.size() - 2;
-    const double h = tab.t[i + 1] - tab.t[i], s = (tt - tab.t[i]) / h;
-    if (s <= 0.0) {
-      q = tab.q[i];
-      qd = tab.qd[i];
-      qdd = tab.qdd[i];
-      return;
-    }
-    const double s2 = s * s, s3 = s2 * s;
-    const double h00 = 2 * s3 - 3 * s2 + 1, h10 = s3 - 2 * s2 + s, h01 = -2 * s3 + 3 * s2, h11 = s3 - s2;
-    q = h00 * tab.q[i] + h10 * h * tab.qd[i] + h01 * tab.q[i + 1] + h11 * h * tab.qd[i + 1];
-    qd = (1 - s) * tab.qd[i] + s * tab.qd[i + 1];
-    qdd = (1 - s) * tab.qdd[i] + s * tab.qdd[i + 1];
+    evaluateTable(tab, t + t0, q, qd, qdd);
   };
-  std::cerr << "coplan: verifying " << tab.t.size() << " rows (" << formatShort(duration) << " s) at "
-            << formatShort(opt.sample_rate) << " Hz...\n";
-  const VerificationReport rep = verify(model, &dynamics, sampler, duration, opt);
-  const int code = rep.verified() ? kSuccess : kNegativeOutcome;
+  VerificationReport rep;
+  try {
+    rep = verify(model, dynamics.get(), sampler, duration, opt);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(args.trajectory + ": " + e.what());
+  }
+  std::string load_message;
+  if (carried && carried->unproducible()) {
+    const auto& [tu, status] = *carried->unproducible();
+    load_message = "the grasps cannot produce the object's wrench at t = " + formatShort(tu, 6) +
+                   " s (load distribution " + dynamics::toString(status) + ")";
+  }
+  const bool ok = rep.verified() && load_message.empty();
+  const int code = ok ? kSuccess : kNegativeOutcome;
 
   std::string text = "scene: " + scene.source + "\ntrajectory: " + args.trajectory + "\n";
-  text += summaryLine("status", std::string(rep.verified() ? "verified" : "not verified") + " (exit code " +
+  text += summaryLine("status", std::string(ok ? "verified" : "not verified") + " (exit code " +
                                     std::to_string(code) + ")");
   text += summaryLine("duration", formatShort(duration, 6) + " s (" + std::to_string(tab.t.size()) + " rows, " +
-                                      std::to_string(rep.sample_count) + " samples)");
+                                      std::to_string(rep.sample_count) + " samples, " +
+                                      std::to_string(rep.checked_states) + " states checked at " +
+                                      formatShort(rep.check_rate) + " Hz)");
+  if (carried) text += summaryLine("load", "object '" + scene.object->name + "' split between its carriers (minimum norm)");
   text += verificationSummary(model, rep);
+  if (!load_message.empty()) text += summaryLine("message", load_message);
   if (!args.out.empty()) {
     ordered_json j;
-    j["status"] = rep.verified() ? "verified" : "not-verified";
+    j["status"] = ok ? "verified" : "not-verified";
     j["exit_code"] = code;
     j["scene"] = scene.source;
     j["trajectory"] = args.trajectory;
+    j["rows"] = tab.t.size();
+    j["interpolation"] = tab.has_qdd ? "cubic Hermite on q, qd; qdd linear between rows"
+                         : tab.has_qd ? "cubic Hermite on q, qd; qdd from central differences of qd, linear between rows"
+                                      : "cubic spline on q, C2, clamped at rest; qd, qdd its derivatives";
     j["sample_rate"] = opt.sample_rate;
+    j["load_distribution"] = carried ? ordered_json("minimum-norm") : ordered_json(nullptr);
     j["times"] = {{"verification", rep.time}};
     j["duration"] = duration;
     j["verification"] = verificationJson(model, rep);
     j["verdict"] = toString(rep.verdict);
+    j["message"] = load_message;
     writeOutputDir(args.out, {{"torques.csv", torquesCsv(model, rep.samples)}, {"report.json", prettyJson(j)}});
     text += summaryLine("output", args.out + "/ (torques.csv, report.json)");
   }

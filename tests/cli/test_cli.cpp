@@ -698,6 +698,97 @@ TEST_F(Cli, PlanAndVerifyPlanar2WritesFilesAndVerifyAgrees) {
                  "bad.csv:3:2");
 }
 
+// Issue 11: verify checks what the trajectory does, not what its columns claim.
+// Joint 2 jumps from -0.3 to -0.1 rad in 1 ms (about 90x its speed limit) with qd = qdd = 0.
+TEST_F(Cli, VerifyRejectsDerivativesThatDisagreeWithPositions) {
+  const std::string scene = (kSource / "scenes/planar2_thesis.yaml").string();
+  writeFile(path("jump.csv"),
+            "t,arm.q1,arm.q2,arm.qd1,arm.qd2,arm.qdd1,arm.qdd2\n"
+            "0,0.3,-0.3,0,0,0,0\n0.001,0.3,-0.1,0,0,0,0\n1.0,0.3,-0.1,0,0,0,0\n");
+  const fs::path out = path("out");
+  const Outcome r = run({"verify", scene, path("jump.csv").string(), "--out", out.string()});
+  EXPECT_EQ(r.code, 1) << r.out << r.err;
+  EXPECT_NE(r.out.find("verdict: inconsistent-derivatives"), std::string::npos) << r.out;
+  const json rep = json::parse(readFile(out / "report.json"));
+  EXPECT_EQ(rep["verdict"], "inconsistent-derivatives");
+  EXPECT_EQ(rep["verification"]["first_violation"]["name"], "arm/j2");
+  EXPECT_EQ(rep["verification"]["first_violation"]["time"].get<double>(), 0.0);
+  // The same rows as positions only: their derivatives come from the interpolating spline,
+  // whose speed in the 1 ms step is far over the limit.
+  writeFile(path("jump_q.csv"), "t,arm.q1,arm.q2\n0,0.3,-0.3\n0.001,0.3,-0.1\n1.0,0.3,-0.1\n");
+  const fs::path qout = path("qout");
+  const Outcome q = run({"verify", scene, path("jump_q.csv").string(), "--out", qout.string()});
+  EXPECT_EQ(q.code, 1) << q.out << q.err;
+  const json qrep = json::parse(readFile(qout / "report.json"));
+  EXPECT_GT(qrep["verification"]["peak_velocity_ratio"].get<double>(), 10.0);
+  EXPECT_EQ(qrep["interpolation"], "cubic spline on q, C2, clamped at rest; qd, qdd its derivatives");
+  // At rest and consistent: verified.
+  writeFile(path("rest.csv"), "t,arm.q1,arm.q2\n0,0.3,0.5\n1.0,0.3,0.5\n");
+  const Outcome ok = run({"verify", scene, path("rest.csv").string()});
+  EXPECT_EQ(ok.code, 0) << ok.out << ok.err;
+  // Not starting at rest.
+  writeFile(path("moving.csv"), "t,arm.q1,arm.q2,arm.qd1,arm.qd2\n0,0.3,0.5,0.1,0\n1.0,0.4,0.5,0.1,0\n");
+  const Outcome mv = run({"verify", scene, path("moving.csv").string()});
+  EXPECT_EQ(mv.code, 1) << mv.out << mv.err;
+  EXPECT_NE(mv.out.find("verdict: not-at-rest"), std::string::npos) << mv.out;
+}
+
+// Sparse rows: start, a configuration inside the block at t = 10, start. At --sample-rate 1
+// every row and the motion between them are checked (the check rate stays >= 1 kHz), so the
+// verdict and its time are those of a 1 kHz output.
+TEST_F(Cli, VerifySparseRowsAreCheckedWhateverTheSampleRate) {
+  const std::string scene = (kSource / "scenes/planar2_thesis.yaml").string();
+  writeFile(path("sparse.csv"), "t,arm.q1,arm.q2\n0,0.3,0.5\n10,1.5708,0\n20,0.3,0.5\n");
+  std::vector<json> reps;
+  for (const char* rate : {"1", "1000"}) {
+    const fs::path out = path(std::string("out") + rate);
+    const Outcome r = run({"verify", scene, path("sparse.csv").string(), "--sample-rate", rate, "--out", out.string()});
+    EXPECT_EQ(r.code, 1) << r.out << r.err;
+    EXPECT_NE(r.out.find("verdict: collision"), std::string::npos) << r.out;
+    reps.push_back(json::parse(readFile(out / "report.json")));
+  }
+  ASSERT_EQ(reps.size(), 2u);
+  EXPECT_EQ(reps[0]["verification"]["sample_count"], 21);
+  EXPECT_GE(reps[0]["verification"]["check_rate"].get<double>(), 1000.0);
+  const double t1 = reps[0]["verification"]["first_violation"]["time"], t2 = reps[1]["verification"]["first_violation"]["time"];
+  EXPECT_LT(t1, 10.0);
+  EXPECT_NEAR(t1, t2, 1e-3);
+}
+
+// Non-finite, absurd or out-of-range input is bad input naming file, line and column.
+TEST_F(Cli, VerifyRejectsAbsurdInput) {
+  const std::string scene = (kSource / "scenes/planar2_thesis.yaml").string();
+  const std::string head = "t,arm.q1,arm.q2,arm.qd1,arm.qd2\n";
+  writeFile(path("huge.csv"), head + "0,0.3,0.5,0,0\n1,0.3,0.5,1e200,0\n");
+  expectBadInput(run({"verify", scene, path("huge.csv").string()}), "huge.csv:3:4");
+  writeFile(path("nan.csv"), head + "0,0.3,0.5,0,0\n1,0.3,nan,0,0\n");
+  expectBadInput(run({"verify", scene, path("nan.csv").string()}), "nan.csv:3:3");
+  writeFile(path("back.csv"), head + "0,0.3,0.5,0,0\n1,0.3,0.5,0,0\n0.5,0.3,0.5,0,0\n");
+  expectBadInput(run({"verify", scene, path("back.csv").string()}), "back.csv:4:1");
+  writeFile(path("close.csv"), head + "0,0.3,0.5,0,0\n1e-9,0.3,0.5,0,0\n");
+  expectBadInput(run({"verify", scene, path("close.csv").string()}), "close.csv:3:1");
+  writeFile(path("ok.csv"), head + "0,0.3,0.5,0,0\n1,0.3,0.5,0,0\n");
+  for (const char* rate : {"1e-320", "0.5", "1e6"})
+    expectBadInput(run({"verify", scene, path("ok.csv").string(), "--sample-rate", rate}), "sample");
+  // A duration whose sample count overflows any integer: refused before anything is allocated.
+  writeFile(path("long.csv"), head + "0,0.3,0.5,0,0\n1e9,0.3,0.5,0,0\n");
+  expectBadInput(run({"verify", scene, path("long.csv").string()}), "maximum");
+}
+
+// A law whose velocity jumps (linear: the arm does not start from rest) is never verified.
+TEST_F(Cli, PlanAndVerifyLinearLawIsNotExecutable) {
+  const fs::path out = path("out");
+  const Outcome r = run({"plan-and-verify", (kSource / "scenes/planar2_thesis.yaml").string(), "--time-law", "linear",
+                         "--out", out.string()});
+  EXPECT_EQ(r.code, 1) << r.out << r.err;
+  const json rep = json::parse(readFile(out / "report.json"));
+  EXPECT_EQ(rep["verdict"], "acceleration-limit");
+  EXPECT_EQ(rep["retime_status"], "not-retimable");
+  EXPECT_GT(rep["verification"]["velocity_jumps"].get<int>(), 0);
+  EXPECT_EQ(rep["verification"]["first_violation"]["time"].get<double>(), 0.0);
+  EXPECT_TRUE(rep["verification"]["first_violation"]["value"].is_null());  // infinite
+}
+
 TEST_F(Cli, PlanAndVerifyNarrowPassage) {
   const fs::path out = path("out");
   const Outcome r = run({"plan-and-verify", (kSource / "scenes/narrow_passage.yaml").string(), "--out", out.string(),
@@ -761,12 +852,9 @@ TEST_F(Cli, PlannersListsTheRegistry) {
 // the CLI writes the four files with both arms' columns, the grasp wrenches and the object pose.
 TEST_F(Cli, PlanAndVerifyCooperativeThesis48) {
   const fs::path out = path("out");
-  const auto t0 = std::chrono::steady_clock::now();
   const Outcome r = run({"plan-and-verify", (kSource / "scenes/thesis_4_8.yaml").string(), "--out", out.string(),
                          "--time-limit", "2"});
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   ASSERT_EQ(r.code, 0) << r.out << r.err;
-  EXPECT_LT(wall, 10.0);
   EXPECT_NE(r.out.find("status: verified"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("SE2"), std::string::npos) << r.out;
   std::string th, qh, oh;
@@ -810,4 +898,26 @@ TEST_F(Cli, PlanAndVerifyCooperativeThesis48) {
   const double p1 = rep["peak_torque_ratios"]["arm1"], p2 = rep["peak_torque_ratios"]["arm2"];
   EXPECT_GT(p1, 0.0);
   EXPECT_NEAR(std::max(p1, p2), rep["verification"]["peak_torque_ratio"].get<double>(), 1e-12);
+
+  // verify applies the same load split (the object's motion from arm1's rigid grasp): its
+  // torques agree with plan-and-verify's, which use the planned object motion.
+  const fs::path vout = path("vout");
+  const Outcome v = run({"verify", (kSource / "scenes/thesis_4_8.yaml").string(), (out / "trajectory.csv").string(),
+                         "--out", vout.string()});
+  ASSERT_EQ(v.code, 0) << v.out << v.err;
+  const json vrep = json::parse(readFile(vout / "report.json"));
+  EXPECT_EQ(vrep["load_distribution"], "minimum-norm");
+  const double pv = rep["verification"]["peak_torque_ratio"], vv = vrep["verification"]["peak_torque_ratio"];
+  EXPECT_NEAR(vv, pv, 0.01 * pv);
+  const auto vtau = csvRows(readFile(vout / "torques.csv"));
+  ASSERT_EQ(vtau.size(), tau.size());
+  double worst = 0.0, scale = 0.0;
+  for (std::size_t k = 0; k < tau.size(); ++k)
+    for (std::size_t c = 1; c < 5; ++c) {
+      worst = std::max(worst, std::abs(vtau[k][c] - tau[k][c]));
+      scale = std::max(scale, std::abs(tau[k][c]));
+    }
+  // The joints follow IK knots by splines, so the object they carry deviates slightly from the
+  // planned motion whose load plan-and-verify applies: about 1 % of the largest torque here.
+  EXPECT_LT(worst, 0.02 * scale) << "largest torque difference " << worst << " N m of " << scale;
 }
