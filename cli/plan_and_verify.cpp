@@ -43,6 +43,12 @@ void applyPlannerFlags(const PlanAndVerifyArgs& args, Planning& p) {
   if (args.no_simplify) p.simplify = false;
 }
 
+// Where a bad sample rate came from, for its error message ("" for other errors).
+std::string rateContext(const PlanAndVerifyArgs& args, const Scene& scene, const std::string& what) {
+  if (what.find("sample_rate") == std::string::npos) return "";
+  return args.sample_rate ? "--sample-rate: " : scene.source + ": task.time_law.sample_rate: ";
+}
+
 std::string summaryLine(const std::string& key, const std::string& value) { return "  " + key + ": " + value + "\n"; }
 
 std::string verificationSummary(const CollisionModel& model, const VerificationReport& r) {
@@ -81,7 +87,7 @@ int runCooperative(const PlanAndVerifyArgs& args, const Scene& scene, const Coll
     req.validate(model);
     req.verify.validate();
   } catch (const std::invalid_argument& e) {
-    throw UsageError(e.what());
+    throw UsageError(rateContext(args, scene, e.what()) + e.what());
   }
   const std::vector<ObjectCarrier>& carriers = scene.object->carriers;  // same order as req.carriers
 
@@ -221,7 +227,7 @@ int runPlanAndVerify(const PlanAndVerifyArgs& args) {
     pr.validate(model);
     req.verify.validate();
   } catch (const std::invalid_argument& e) {
-    throw UsageError(e.what());
+    throw UsageError(rateContext(args, scene, e.what()) + e.what());
   }
 
   std::cerr << "coplan: planning with " << pr.planner << " (time limit " << formatShort(pr.time_limit) << " s, seed "

@@ -921,3 +921,29 @@ TEST_F(Cli, PlanAndVerifyCooperativeThesis48) {
   // planned motion whose load plan-and-verify applies: about 1 % of the largest torque here.
   EXPECT_LT(worst, 0.02 * scale) << "largest torque difference " << worst << " N m of " << scale;
 }
+
+// Two Puma 560s carrying the bar with rigid grasps (the object's motion from the first one's
+// tool): verify applies the same load split as plan-and-verify; before issue 11 it ignored the
+// bar and reported a lower peak torque.
+TEST_F(Cli, VerifyCooperativeRigidGraspsAgreesWithPlanAndVerify) {
+  const std::string scene = (kSource / "scenes/two_arm_bar.yaml").string();
+  const fs::path out = path("out"), vout = path("vout");
+  const Outcome r = run({"plan-and-verify", scene, "--out", out.string()});
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  const Outcome v = run({"verify", scene, (out / "trajectory.csv").string(), "--out", vout.string()});
+  ASSERT_EQ(v.code, 0) << v.out << v.err;
+  const json rep = json::parse(readFile(out / "report.json")), vrep = json::parse(readFile(vout / "report.json"));
+  EXPECT_EQ(vrep["load_distribution"], "minimum-norm");
+  const double pv = rep["verification"]["peak_torque_ratio"], vv = vrep["verification"]["peak_torque_ratio"];
+  EXPECT_NEAR(vv, pv, 0.01 * pv);
+  // Sample by sample, every joint of both arms.
+  const auto tau = csvRows(readFile(out / "torques.csv")), vtau = csvRows(readFile(vout / "torques.csv"));
+  ASSERT_EQ(vtau.size(), tau.size());
+  double worst = 0.0, scale = 0.0;
+  for (std::size_t k = 0; k < tau.size(); ++k)
+    for (std::size_t c = 1; c < 13; ++c) {
+      worst = std::max(worst, std::abs(vtau[k][c] - tau[k][c]));
+      scale = std::max(scale, std::abs(tau[k][c]));
+    }
+  EXPECT_LT(worst, 0.02 * scale) << "largest torque difference " << worst << " N m of " << scale;
+}
