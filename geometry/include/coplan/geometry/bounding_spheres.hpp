@@ -37,6 +37,43 @@ struct SphereCoverOptions {
 /// sphere -> itself.
 std::vector<BoundingSphere> coveringSpheres(const Shape& shape, const SphereCoverOptions& options = {});
 
+/// Tight, provable sphere cover of the surfaces of one or more closed triangle meshes of the
+/// same owner (e.g. a robot body's link, hand and fingers), for generators (the spheres of a
+/// robot file): triangles are subdivided (longest-edge bisection, the same surface), candidate
+/// balls are centred on interior points at a few radii, a greedy set cover picks balls by
+/// covered area per excess volume (ball outside the meshes, Monte-Carlo) plus a per-sphere cost
+/// tuned so the count stays within `target_spheres`, and every subdivided triangle is assigned
+/// to one chosen ball that contains its three vertices. Guarantee: every point of every triangle
+/// is inside the union (see the proof in bounding_spheres.cpp). Deterministic for a seed.
+struct MeshCoverOptions {
+  int target_spheres = 32;  ///< at most this many spheres when achievable (greedy count bound)
+  double max_edge = 0.0;    ///< subdivide until every edge is <= this (m); 0: 4 % of the enclosing radius
+  int centre_grid = 1200;   ///< about this many interior candidate centres on a grid
+  int excess_samples = 40000;  ///< Monte-Carlo points outside the meshes for the excess volume
+  unsigned seed = 1;
+};
+
+struct MeshCoverStats {
+  int spheres = 0;
+  double max_radius = 0.0;       ///< m
+  double mesh_volume = 0.0;      ///< enclosed volume, sum over the meshes (divergence theorem), m^3
+  double inside_volume = 0.0;    ///< volume inside any of the meshes (Monte-Carlo), m^3
+  double union_volume = 0.0;     ///< volume of the union of the spheres (Monte-Carlo), m^3
+  double excess_volume = 0.0;    ///< part of the union outside the meshes (Monte-Carlo), m^3
+  double interior_covered = 0.0; ///< fraction of the meshes' interior inside the union (Monte-Carlo)
+  int triangles = 0, subdivided_triangles = 0;
+};
+
+/// See MeshCoverOptions. Throws std::invalid_argument when a shape is not a mesh or there are
+/// none. Shapes' poses are applied (spheres in the owner's frame).
+std::vector<BoundingSphere> tightMeshCover(const std::vector<Shape>& meshes, const MeshCoverOptions& options = {},
+                                           MeshCoverStats* stats = nullptr);
+
+/// Monte-Carlo volumes of a sphere union against closed meshes (fills the volume fields of
+/// `stats`, `samples` uniform points in the padded bounding box, fixed seed).
+void measureSphereCover(const std::vector<Shape>& meshes, const std::vector<BoundingSphere>& spheres,
+                        MeshCoverStats& stats, int samples = 200000, unsigned seed = 7);
+
 /// Parses a YAML sequence of spheres: `- {center: [x, y, z], radius: r}`.
 std::vector<BoundingSphere> parseSpheresYaml(const std::string& yaml_text, const std::string& source);
 
