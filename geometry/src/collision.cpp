@@ -597,6 +597,20 @@ CollisionModel::CollisionModel(const CollisionScene& scene, const std::string& s
       for (int b : eb)
         if (a != b) m.allow(a, b);
   }
+  // Robot files' allowed self pairs (RobotGeometry::allowed_pairs, by body name).
+  for (std::size_t r = 0; r < m.robots.size(); ++r) {
+    const RobotGeometry& g = m.robots[r].geometry;
+    auto bodyElement = [&](const std::string& body) {
+      for (std::size_t j = 0; j < g.bodies.size(); ++j)
+        if (g.bodies[j].name == body || (g.bodies[j].name.empty() && body == (j == 0 ? std::string("base") : "link" + std::to_string(j))))
+          return m.body_element[r][j];
+      throw ModelError(source + ": robot '" + m.robots[r].name + "': allowed self pair: unknown body '" + body + "'");
+    };
+    for (const auto& [na, nb] : g.allowed_pairs) {
+      const int a = bodyElement(na), b = bodyElement(nb);
+      if (a >= 0 && b >= 0 && a != b) m.allow(a, b);
+    }
+  }
   auto buildPairs = [&] {
     m.pairs.clear();
     for (int a = 0; a < N; ++a)
@@ -616,7 +630,9 @@ CollisionModel::CollisionModel(const CollisionScene& scene, const std::string& s
     updatePoses(m, w, q0);
     int tests = 0;
     for (const PairEntry& p : m.pairs)
-      if (p.cls == PairClass::Self && exactCollide(m, w, p, 0.0, true, tests)) m.allow(p.a, p.b);
+      if (p.cls == PairClass::Self && !m.robots[m.elements[p.a].robot].geometry.self_pairs_listed &&
+          exactCollide(m, w, p, 0.0, true, tests))
+        m.allow(p.a, p.b);
     buildPairs();
   }
 

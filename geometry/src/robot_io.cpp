@@ -117,8 +117,10 @@ class Parser : public detail::YamlReader {
 
   RobotModel parse(const YAML::Node& root) {
     if (!root.IsMap()) fail(root, "", std::string("expected a map of robot keys at the top level, got ") + typeName(root));
-    checkKeys(root, "", {"name", "description", "convention", "angle_unit", "base", "tool", "joints", "base_geometry"});
+    checkKeys(root, "", {"name", "description", "convention", "angle_unit", "base", "tool", "joints", "base_geometry",
+                        "allowed_self_collisions"});
     if (const YAML::Node g = root["base_geometry"]) base_geometry_ = g;
+    if (const YAML::Node a = root["allowed_self_collisions"]) allowed_self_ = a;
 
     RobotModel model;
     model.name = requiredString(root, "name");
@@ -189,8 +191,33 @@ class Parser : public detail::YamlReader {
         element_.clear();
       }
     }
+    if (allowed_self_) allowedSelfCollisions(*allowed_self_, d.geometry);
     d.model = std::move(model);
     return d;
+  }
+
+  // allowed_self_collisions: [[body, body], ...] by body name; the robot's complete list of
+  // self pairs never checked (adjacent bodies are never checked anyway).
+  void allowedSelfCollisions(const YAML::Node& n, RobotGeometry& g) const {
+    const std::string field = "allowed_self_collisions";
+    if (!n.IsSequence()) fail(n, field, std::string("expected a list of [body, body] pairs, got ") + typeName(n));
+    g.self_pairs_listed = true;
+    for (std::size_t i = 0; i < n.size(); ++i) {
+      const std::string f = field + "[" + std::to_string(i) + "]";
+      const YAML::Node p = n[i];
+      if (!p.IsSequence() || p.size() != 2) fail(p, f, "expected a pair [body, body]");
+      const std::string a = string(p[0], f), b = string(p[1], f);
+      for (const std::string& name : {a, b}) {
+        const bool known = std::any_of(g.bodies.begin(), g.bodies.end(), [&](const BodyGeometry& bg) { return bg.name == name; });
+        if (!known) {
+          std::string list;
+          for (const BodyGeometry& bg : g.bodies) list += (list.empty() ? "" : ", ") + bg.name;
+          fail(p, f, "unknown body '" + name + "' (bodies: " + list + ")");
+        }
+      }
+      if (a == b) fail(p, f, "a body paired with itself ('" + a + "')");
+      g.allowed_pairs.emplace_back(a, b);
+    }
   }
 
   // validate() knows no lines: "src: joint 'j2' (2): ..." becomes "src: line 12: joint 'j2' (2): ...".
@@ -478,6 +505,7 @@ class Parser : public detail::YamlReader {
   }
 
   std::optional<YAML::Node> base_geometry_;
+  std::optional<YAML::Node> allowed_self_;
   std::vector<std::optional<YAML::Node>> geometry_nodes_;  // per joint, when given
   std::vector<Pose> T_modified_written_;
   std::vector<std::pair<std::string, int>> element_lines_;  // message prefix -> line of the element

@@ -33,6 +33,12 @@ struct BodyGeometry {
 /// joint j (frame R_j of the RobotModel). bodies.size() == dof + 1.
 struct RobotGeometry {
   std::vector<BodyGeometry> bodies;
+  /// Same-robot body pairs never checked, by body name (robot file `allowed_self_collisions`,
+  /// e.g. from an SRDF's disable_collisions). Adjacent bodies are never checked anyway.
+  std::vector<std::pair<std::string, std::string>> allowed_pairs;
+  /// true: allowed_pairs is the robot's complete list, so CollisionScene::allow_touching_at_zero
+  /// does not apply to this robot (every other self pair is checked).
+  bool self_pairs_listed = false;
 };
 
 /// The thesis's rod geometry (SPEC §6): body j (1..n-1) is a capsule from O_j to O_(j+1), body
