@@ -32,6 +32,7 @@ endforeach()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_collision.cpp)
   coplan_test(test_collision)
 endif()
+coplan_test(test_panda_geometry)
 
 if(COPLAN_BUILD_CLI)
   add_subdirectory(cli)
@@ -44,3 +45,8 @@ add_test(NAME consumer_find_package
     -DCONSUMER_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
     -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_work
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
+
+# Generator of the provable sphere covers written into robot files (robots/panda.yaml);
+# not installed: ./build/tests/coplan_sphere_cover robots/panda.yaml --body 7=48 --write
+add_executable(coplan_sphere_cover ${PROJECT_SOURCE_DIR}/scripts/sphere_cover.cpp)
+target_link_libraries(coplan_sphere_cover PRIVATE coplan::geometry)

@@ -1,6 +1,7 @@
 // Scene files and robot collision geometry: bundled scenes load with collision-free start and
-// goal, each bad-scene class gives its error, the Panda's spheres cover its shapes, and the
-// Panda's default allowed pairs leave q = 0 and the MotionBenchMaker start states self-free.
+// goal, each bad-scene class gives its error, the bundled robots' spheres cover their primitive
+// shapes, and the Panda's allowed self pairs (its SRDF's, from robots/panda.yaml) leave q = 0
+// and the MotionBenchMaker start states self-free while a folded arm collides.
 
 #include <gtest/gtest.h>
 
@@ -141,24 +142,37 @@ std::vector<Vec3> surfacePoints(const Shape& s, std::mt19937& rng, int n) {
   return pts;
 }
 
-TEST(RobotGeometry, PandaSpheresCoverShapes) {
-  const RobotDescription d = loadRobotDescription("panda");
-  ASSERT_TRUE(d.geometry_from_file);
-  ASSERT_EQ(d.geometry.bodies.size(), 8u);
+// The primitives of every bundled robot lie inside their body's spheres as the collision model
+// uses them (given or computed). Meshes (the Panda's) are checked triangle by triangle in
+// test_panda_geometry.cpp.
+TEST(RobotGeometry, BundledSpheresCoverPrimitiveShapes) {
   std::mt19937 rng(3);
-  int shapes = 0;
-  for (const BodyGeometry& b : d.geometry.bodies) {
-    ASSERT_FALSE(b.spheres.empty()) << b.name;
-    for (const Shape& s : b.shapes) {
-      ++shapes;
-      for (const Vec3& p : surfacePoints(s, rng, 4000)) {
-        bool in = false;
-        for (const BoundingSphere& sp : b.spheres) in = in || sp.contains(p, 1e-9);
-        ASSERT_TRUE(in) << b.name << " shape " << toString(s.type) << " point " << p.transpose();
+  int shapes = 0, meshes = 0;
+  for (const std::string& name : bundledRobotNames()) {
+    const RobotDescription d = loadRobotDescription(name);
+    CollisionScene cs;
+    cs.robots.push_back(RobotInstance{"r", d.model, d.geometry});
+    const CollisionModel model(cs, name);
+    for (const BodyGeometry& b : d.geometry.bodies) {
+      if (b.shapes.empty()) continue;
+      const std::vector<BoundingSphere> spheres = model.elementSpheres(model.findElement("r/" + b.name));
+      ASSERT_FALSE(spheres.empty()) << name << " " << b.name;
+      for (const Shape& s : b.shapes) {
+        if (s.type == ShapeType::Mesh) {
+          ++meshes;
+          continue;
+        }
+        ++shapes;
+        for (const Vec3& p : surfacePoints(s, rng, 4000)) {
+          bool in = false;
+          for (const BoundingSphere& sp : spheres) in = in || sp.contains(p, 1e-9);
+          ASSERT_TRUE(in) << name << " " << b.name << " shape " << toString(s.type) << " point " << p.transpose();
+        }
       }
     }
   }
-  EXPECT_EQ(shapes, 1 + 3 + 3 + 3 + 3 + 4 + 2 + 6);  // base, links 1-7 (7: wrist, hand, 2 fingers)
+  EXPECT_GE(shapes, 30);  // the thesis robots' rods and the Puma 560's capsules
+  EXPECT_EQ(meshes, 8 + 3);  // the Panda: link0..link7, hand, two fingers
 }
 
 TEST(RobotGeometry, ThesisRodsFollowTheirLinkFrames) {
@@ -194,7 +208,12 @@ TEST(RobotGeometry, PandaSelfCollisionDefaults) {
   CollisionRequest req;
   req.stop_at_first = false;
   CollisionResult r;
-  EXPECT_FALSE(checkCollision(model, ws, VecX::Zero(7).cwiseMax(model.robot(0).lowerLimits()).cwiseMin(model.robot(0).upperLimits()), req, r));
+  // q = 0 (clamped) folds the wrist (q6 = 0) so that the hand meets link 5, a pair the SRDF
+  // checks; with the SRDF's "ready" wrist q6 = pi/2, q7 = pi/4 the arm is free.
+  EXPECT_TRUE(checkCollision(model, ws, VecX::Zero(7).cwiseMax(model.robot(0).lowerLimits()).cwiseMin(model.robot(0).upperLimits()), req, r));
+  VecX ready(7);
+  ready << 0, 0, 0, -0.0698, 0, 1.571, 0.785;
+  EXPECT_FALSE(checkCollision(model, ws, ready, req, r));
   // A folded arm (elbow fully bent, wrist into the upper arm) collides with itself.
   VecX folded(7);
   folded << 0, 0, 0, -3.0, 0, 0.0, 0;
