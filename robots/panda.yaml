@@ -467,8 +467,12 @@ joints:
 # fingers are part of link7, so hand-finger, finger-finger and hand-link7 pairs vanish). A pair
 # with link7 is kept only when the SRDF disables ALL its sub-pairs (panda_linkX with panda_link7,
 # panda_hand, panda_leftfinger and panda_rightfinger): true for link3, link4 and link6; link5 and
-# link7 stay checked (the SRDF disables none of link5-link7, link5-hand). Adjacent pairs are
-# listed for completeness (never checked anyway). Because the list is given, the scene's
+# link7 stay checked (the SRDF disables none of link5-link7, link5-hand). One SRDF pair is NOT
+# taken: panda_link2-panda_link6 ("Never" in the SRDF) really collides with these meshes (21 of
+# 20 000 uniform random configurations inside the limits, e.g. q = (-0.6525, 1.7111, 0.5435,
+# -3.0511, -2.5619, 3.0016, -0.0879); tests/test_panda_geometry.cpp), so it is checked. No other
+# listed "Never" pair collided in those 20 000 configurations. Adjacent pairs are listed for
+# completeness (never checked anyway). Because the list is given, the scene's
 # allow_touching_at_zero does not apply to the Panda: every other pair is checked.
 allowed_self_collisions:
   - [base, link1]    # Adjacent
@@ -480,7 +484,6 @@ allowed_self_collisions:
   - [link1, link4]   # Never
   - [link2, link3]   # Adjacent
   - [link2, link4]   # Never
-  - [link2, link6]   # Never
   - [link3, link4]   # Adjacent
   - [link3, link5]   # Never
   - [link3, link6]   # Never

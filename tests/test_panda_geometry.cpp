@@ -313,7 +313,7 @@ TEST(PandaGeometry, AllowedSelfPairsAreTheSrdfsMappedOntoBodies) {
   const auto allowed = selfAllowed(model);
   // allow_touching_at_zero does not apply: the robot file lists its pairs.
   EXPECT_EQ(allowed, selfAllowed(pandaAlone(false)));
-  EXPECT_EQ(allowed.size(), 19u);
+  EXPECT_EQ(allowed.size(), 18u);
 
   const fs::path p = sharedDir() / "reference/panda.srdf";
   if (!fs::exists(p)) GTEST_SKIP() << p << " not present";
@@ -340,8 +340,32 @@ TEST(PandaGeometry, AllowedSelfPairsAreTheSrdfsMappedOntoBodies) {
         for (const auto& y : lb) all = all && disabled.count({x, y});
       if (all) expected.insert({a, b});
     }
+  // Except (link2, link6): "Never" in the SRDF, but the meshes really collide (below), so checked.
+  ASSERT_TRUE(expected.count({"link2", "link6"}));
+  expected.erase({"link2", "link6"});
   EXPECT_EQ(allowed, expected);
   EXPECT_FALSE(allowed.count({"link5", "link7"}));  // the hand can hit link 5: checked
+}
+
+// The SRDF's "Never" pair panda_link2-panda_link6 collides here (found by uniform sampling of the
+// joint box, 21 of 20 000 configurations): a pair that can really collide is not skipped.
+TEST(PandaGeometry, SrdfNeverPairLink2Link6CanCollide) {
+  const CollisionModel model = pandaAlone(true);
+  CollisionWorkspace ws(model);
+  VecX q(7);
+  q << -0.6525, 1.7111, 0.5435, -3.0511, -2.5619, 3.0016, -0.0879;
+  ASSERT_TRUE(withinLimits(model.robot(0), q));
+  CollisionRequest req;
+  req.level = CheckLevel::Exact;
+  req.stop_at_first = false;
+  CollisionResult r;
+  ASSERT_TRUE(checkCollision(model, ws, q, req, r));
+  bool link2_link6 = false;
+  for (const auto& p : r.pairs) {
+    const std::string a = model.elementName(p.a), b = model.elementName(p.b);
+    link2_link6 = link2_link6 || (a == "panda/link2" && b == "panda/link6") || (a == "panda/link6" && b == "panda/link2");
+  }
+  EXPECT_TRUE(link2_link6);
 }
 
 TEST(PandaGeometry, AllowedSelfCollisionsKeyErrors) {
