@@ -35,7 +35,7 @@ struct BenchmarkArgs {
   std::uint32_t seed = 1;
   int problems = 0;  ///< per directory, 0: all
   std::string family;
-  std::string motion_check = "displacement-bound";
+  std::string motion_check = "certified";
   double clearance = 0.01, resolution = 0.01, sample_rate = 1000.0;
   std::string time_law = "trapezoid";
   bool no_trajectory = false, no_recheck = false, no_simplify = false, no_retime = false, quiet = false;
@@ -97,12 +97,14 @@ int runBenchmarkCommand(const BenchmarkArgs& a) {
   opt.time_limit = a.time_limit;
   opt.seed = a.seed;
   opt.simplify = !a.no_simplify;
-  if (a.motion_check == "displacement-bound")
+  if (a.motion_check == "certified")
+    opt.motion_check = planner::MotionCheck::Certified;
+  else if (a.motion_check == "displacement-bound")
     opt.motion_check = planner::MotionCheck::DisplacementBound;
   else if (a.motion_check == "fixed-resolution")
     opt.motion_check = planner::MotionCheck::FixedResolution;
   else
-    throw UsageError("--motion-check '" + a.motion_check + "': expected displacement-bound or fixed-resolution");
+    throw UsageError("--motion-check '" + a.motion_check + "': expected certified, displacement-bound or fixed-resolution");
   opt.clearance = a.clearance;
   opt.resolution = a.resolution;
   opt.trajectory = !a.no_trajectory;
@@ -241,7 +243,7 @@ CLI::App* addBenchmarkCommand(CLI::App& app, std::function<int()>& run) {
   sub->add_option("--problems", a->problems, "At most K problems per directory (default all)")->type_name("K")
       ->check(CLI::NonNegativeNumber);
   sub->add_option("--family", a->family, "Family name for all inputs (default: their directory's name)");
-  sub->add_option("--motion-check", a->motion_check, "displacement-bound (default) or fixed-resolution (OMPL's)");
+  sub->add_option("--motion-check", a->motion_check, "certified (default), displacement-bound or fixed-resolution (OMPL's)");
   sub->add_option("--clearance", a->clearance, "Displacement bound step, m (default 0.01)")->check(CLI::PositiveNumber);
   sub->add_option("--resolution", a->resolution, "Fixed-resolution fraction (default 0.01)")->check(CLI::PositiveNumber);
   sub->add_option("--time-law", a->time_law, "Time law (default trapezoid, blended)");

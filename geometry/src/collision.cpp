@@ -24,6 +24,7 @@ const char* toString(MotionResolution r) {
     case MotionResolution::FixedFraction: return "fixed_fraction";
     case MotionResolution::DisplacementBound: return "displacement_bound";
     case MotionResolution::ConservativeAdvancement: return "conservative_advancement";
+    case MotionResolution::Certified: return "certified";
   }
   return "?";
 }
@@ -84,7 +85,7 @@ ShapeEntry makeShapeEntry(const Shape& s) {
 }
 
 // False when the sphere (world centre c, radius r) certainly does not reach the primitive shape
-// at T_world_shape (analytic distance for boxes, spheres and capsules; meshes and cylinders: true).
+// at T_world_shape (analytic distance for boxes, spheres, capsules and cylinders; meshes: true).
 bool sphereMayTouch(const ShapeEntry& e, const Pose& T_world_shape, const Vec3& c, double r) {
   const Vec3 p = T_world_shape.linear().transpose() * (c - T_world_shape.translation());
   switch (e.type) {
@@ -94,7 +95,32 @@ bool sphereMayTouch(const ShapeEntry& e, const Pose& T_world_shape, const Vec3& 
       const Vec3 axis_point(0.0, 0.0, std::clamp(p.z(), -e.half_length, e.half_length));
       return (p - axis_point).squaredNorm() <= (r + e.radius) * (r + e.radius);
     }
+    case ShapeType::Cylinder: {
+      const double dr = std::max(std::hypot(p.x(), p.y()) - e.radius, 0.0);
+      const double dz = std::max(std::abs(p.z()) - e.half_length, 0.0);
+      return dr * dr + dz * dz <= r * r;
+    }
     default: return true;
+  }
+}
+
+// Euclidean distance from point c (world) to the solid primitive at T_world_shape (0 inside):
+// exact for boxes, spheres, capsules and cylinders. Not for meshes (callers use sphere covers).
+double pointShapeDistance(const ShapeEntry& e, const Pose& T_world_shape, const Vec3& c) {
+  const Vec3 p = T_world_shape.linear().transpose() * (c - T_world_shape.translation());
+  switch (e.type) {
+    case ShapeType::Box: return (p.cwiseAbs() - e.half).cwiseMax(0.0).norm();
+    case ShapeType::Sphere: return std::max(p.norm() - e.radius, 0.0);
+    case ShapeType::Capsule: {
+      const Vec3 axis_point(0.0, 0.0, std::clamp(p.z(), -e.half_length, e.half_length));
+      return std::max((p - axis_point).norm() - e.radius, 0.0);
+    }
+    case ShapeType::Cylinder: {
+      const double dr = std::max(std::hypot(p.x(), p.y()) - e.radius, 0.0);
+      const double dz = std::max(std::abs(p.z()) - e.half_length, 0.0);
+      return std::sqrt(dr * dr + dz * dz);
+    }
+    default: return 0.0;
   }
 }
 
@@ -105,7 +131,7 @@ struct Element {
   std::vector<ShapeEntry> shapes;
   int sphere_begin = 0, sphere_end = 0;  ///< range in Impl::spheres
   BoundingSphere bound;                  ///< element frame, encloses its spheres
-  bool analytic = false;  ///< every shape a box, sphere or capsule (exact sphere tests possible)
+  bool analytic = false;  ///< every shape a box, sphere, capsule or cylinder (exact sphere tests possible)
   Pose T_world_fixed = Pose::Identity();  ///< obstacles
   bool moving() const { return kind != ElementKind::Obstacle; }
 };
@@ -153,6 +179,10 @@ struct CollisionModel::Impl {
   std::vector<char> allowed;  ///< elementCount^2
   std::vector<PairEntry> pairs;  ///< checked pairs (not allowed, not static-static)
   VecX lever;
+  /// Per-element lever arms (elementLeverArm): element e's row starts at lever_row[e] (-1 for
+  /// obstacles and the base) and holds its robot's dof values, joint by joint.
+  std::vector<int> lever_row;
+  std::vector<double> elem_lever;
   double extent = 0.0;
   std::unordered_map<std::string, int> by_name;
 
@@ -176,6 +206,16 @@ struct CollisionWorkspace::Impl {
   fcl::DistanceResultd dres;
   std::vector<std::pair<double, int>> order;  ///< distance branch and bound: (lower bound, pair)
   VecX q_state;
+  // Certified motion checks: per-element displacement bound of the segment, interval queue
+  // (breadth first) and the certified pieces (for last_valid).
+  VecX dq;
+  std::vector<double> delta;
+  struct Interval {
+    double lo, hi;
+    bool closed;  ///< certified pieces: [lo, hi] (else (lo, hi))
+  };
+  std::vector<Interval> queue;
+  std::vector<Interval> certified;
   CollisionResult scratch;
   // Broadphase reference: one FCL object per shape, all in one dynamic AABB tree.
   std::vector<std::unique_ptr<fcl::CollisionObjectd>> objects;
@@ -200,6 +240,10 @@ void initWorkspace(const ModelImpl& m, WsImpl& w) {
   w.dreq.enable_nearest_points = true;
   w.order.reserve(m.pairs.size());
   w.q_state = VecX::Zero(m.dof);
+  w.dq = VecX::Zero(m.dof);
+  w.delta.assign(m.elements.size(), 0.0);
+  w.queue.reserve(256);
+  w.certified.reserve(256);
   w.scratch.pairs.reserve(16);
   w.cres.clear();
   for (int e = 0; e < m.count(); ++e) {
@@ -284,7 +328,7 @@ bool spheresOverlap(const ModelImpl& m, const WsImpl& w, const PairEntry& p, dou
 // True when some sphere of element E (world centres in w) may reach shape `s` at T_world_shape.
 bool spheresMayTouchShape(const ModelImpl& m, const WsImpl& w, const Element& E, const ShapeEntry& s,
                           const Pose& T_world_shape, double margin) {
-  if (s.type == ShapeType::Mesh || s.type == ShapeType::Cylinder) return true;
+  if (s.type == ShapeType::Mesh) return true;
   for (int i = E.sphere_begin; i < E.sphere_end; ++i) {
     if (sphereMayTouch(s, T_world_shape, w.centres[i], m.spheres[i].radius + margin)) return true;
   }
@@ -479,6 +523,221 @@ bool checkImpl(const ModelImpl& m, WsImpl& w, const Eigen::Ref<const VecX>& q, c
   return false;
 }
 
+// ---- certified motion checks (docs/collision.md, "Certified") --------------------------------
+
+// Per-element lever arms R_kj. For body j of a robot and its joint k <= j (frames of the
+// modified-DH chain, O_i the origin of R_i, z_i joint i's axis), any point p of body j's sphere
+// cover satisfies, in every configuration,
+//   dist(p, axis_k) <= |p - O_k| <= sum_{i=k}^{j-1} |O_i O_(i+1)|_max + max_s (|c_s| + rho_s)
+// (triangle inequality along the chain; |O_i O_(i+1)| is constant for a revolute joint i+1 and
+// taken at the worse end of a prismatic one's range), and for k = j exactly
+//   dist(p, axis_j) <= max_s (sqrt(c_x^2 + c_y^2) + rho_s)  (c in R_j, axis_j = z_j).
+// A prismatic joint moves every point of the bodies after it by |dq_k|. The carried object's
+// spheres (in R_n) count for the last body n. The base and obstacles do not move.
+void computeElementLevers(ModelImpl& m) {
+  m.lever_row.assign(m.elements.size(), -1);
+  m.elem_lever.clear();
+  for (std::size_t r = 0; r < m.robots.size(); ++r) {
+    const RobotModel& rm = m.robots[r].model;
+    const int n = rm.dof();
+    std::vector<double> reach(static_cast<std::size_t>(n) + 1, 0.0), axis(reach);
+    auto addSphere = [&](int j, const Vec3& c, double rho) {
+      reach[j] = std::max(reach[j], c.norm() + rho);
+      axis[j] = std::max(axis[j], std::hypot(c.x(), c.y()) + rho);
+    };
+    for (int j = 1; j <= n; ++j) {
+      const int e = m.body_element[r][j];
+      if (e < 0) continue;
+      for (int s = m.elements[e].sphere_begin; s < m.elements[e].sphere_end; ++s)
+        addSphere(j, m.spheres[s].center, m.spheres[s].radius);
+    }
+    if (m.object >= 0 && m.object_robot == static_cast<int>(r)) {
+      const Pose T_n_object = rm.T_flange_tool * m.T_tool_object;
+      const Element& el = m.elements[m.object];
+      for (int s = el.sphere_begin; s < el.sphere_end; ++s) addSphere(n, T_n_object * m.spheres[s].center, m.spheres[s].radius);
+    }
+    std::vector<double> link(static_cast<std::size_t>(n) + 1, 0.0);  // link[i] = max |O_i O_(i+1)|
+    for (int i = 1; i < n; ++i) {
+      const Joint& J = rm.joints[i];
+      link[i] = J.revolute() ? J.transform(0.0).translation().norm()
+                             : std::max(J.transform(J.limits.q_min).translation().norm(),
+                                        J.transform(J.limits.q_max).translation().norm());
+    }
+    std::vector<int> row(static_cast<std::size_t>(n) + 1, -1);
+    for (int j = 1; j <= n; ++j) {
+      row[j] = static_cast<int>(m.elem_lever.size());
+      m.elem_lever.resize(m.elem_lever.size() + static_cast<std::size_t>(n), 0.0);
+      double chain = 0.0;  // sum_{i=k}^{j-1} link[i], built from k = j downwards
+      for (int k = j; k >= 1; --k) {
+        if (k < j) chain += link[k];
+        const double R = rm.joints[k - 1].revolute() ? (k == j ? axis[j] : chain + reach[j]) : 1.0;
+        m.elem_lever[static_cast<std::size_t>(row[j] + k - 1)] = R;
+      }
+    }
+    for (int j = 1; j <= n; ++j)
+      if (const int e = m.body_element[r][j]; e >= 0) m.lever_row[e] = row[j];
+    if (m.object >= 0 && m.object_robot == static_cast<int>(r) && n >= 1) m.lever_row[m.object] = row[n];
+  }
+}
+
+double elementDelta(const ModelImpl& m, int e, const VecX& dq) {
+  const int row = m.lever_row[e];
+  if (row < 0) return 0.0;
+  const Element& el = m.elements[e];
+  const int o = m.offset[el.robot], n = m.robots[el.robot].model.dof();
+  double d = 0.0;
+  for (int k = 0; k < n; ++k) d += std::abs(dq[o + k]) * m.elem_lever[static_cast<std::size_t>(row + k)];
+  return d;
+}
+
+// FCL's GJK distances converge to within distance_tolerance (1e-6 by default); this much is
+// taken off every exact distance used as a lower bound.
+constexpr double kExactTolerance = 1e-5;
+
+// Lower bound of the distance between the elements of pair p at the workspace's poses,
+// refined level by level until it exceeds `target` (then the returned value is that level's
+// bound, > target) or the exact level is reached. Below `contact` (or overlapping: a value
+// <= 0) the pair is in contact. `refine_gap`: skip the exact level when the sphere bound is
+// above contact and more than this below target (the sphere bound is returned; sound).
+double certifiedPairBound(const ModelImpl& m, WsImpl& w, const PairEntry& p, double target, double contact,
+                          double refine_gap, CollisionResult& res) {
+  const Element* A = &m.elements[p.a];
+  const Element* B = &m.elements[p.b];
+  int a_id = p.a, b_id = p.b;
+  ++res.sphere_tests;
+  const double lb0 = (w.bound_centres[a_id] - w.bound_centres[b_id]).norm() - A->bound.radius - B->bound.radius;
+  if (lb0 > target) return lb0;
+  // Sphere level: one element's spheres against the other's primitives (exact point-primitive
+  // distances) when it has only primitives, else sphere cover against sphere cover.
+  if (!B->analytic && A->analytic) {
+    std::swap(A, B);
+    std::swap(a_id, b_id);
+  }
+  double lb1 = std::numeric_limits<double>::infinity();
+  bool full = true;  // lb1 is the minimum over all sphere terms (a true lower bound)
+  if (B->analytic) {
+    const Pose& TB = w.T_world_element[b_id];
+    const Vec3& ca = w.bound_centres[a_id];
+    for (const ShapeEntry& sb : B->shapes) {
+      const double lbs = (ca - TB * sb.bound.center).norm() - A->bound.radius - sb.bound.radius;
+      if (lbs > target) {
+        lb1 = std::min(lb1, lbs);
+        continue;
+      }
+      const Pose Tb = TB * sb.T_element_shape;
+      for (int i = A->sphere_begin; i < A->sphere_end; ++i) {
+        ++res.sphere_tests;
+        lb1 = std::min(lb1, pointShapeDistance(sb, Tb, w.centres[i]) - m.spheres[i].radius);
+      }
+      if (lb1 <= contact) {
+        full = false;
+        break;
+      }
+    }
+  } else {
+    for (int i = A->sphere_begin; i < A->sphere_end && full; ++i)
+      for (int j = B->sphere_begin; j < B->sphere_end; ++j) {
+        ++res.sphere_tests;
+        lb1 = std::min(lb1, (w.centres[i] - w.centres[j]).norm() - m.spheres[i].radius - m.spheres[j].radius);
+        if (lb1 <= contact) {
+          full = false;
+          break;
+        }
+      }
+  }
+  if (full && (lb1 > target || target - lb1 > refine_gap)) return lb1;
+  // Exact level: FCL distance of the shape pairs whose bounding spheres are within target.
+  const Element& EA = m.elements[p.a];
+  const Element& EB = m.elements[p.b];
+  const Pose& TA = w.T_world_element[p.a];
+  const Pose& TB = w.T_world_element[p.b];
+  double d = std::numeric_limits<double>::infinity();
+  for (const ShapeEntry& sa : EA.shapes) {
+    const Vec3 ca = TA * sa.bound.center;
+    const Pose Ta = TA * sa.T_element_shape;
+    for (const ShapeEntry& sb : EB.shapes) {
+      const double lbs = (ca - TB * sb.bound.center).norm() - sa.bound.radius - sb.bound.radius;
+      if (lbs > target) {
+        d = std::min(d, lbs);
+        continue;
+      }
+      const Pose Tb = TB * sb.T_element_shape;
+      ++res.exact_tests;
+      w.dres.clear();
+      fcl::distance(sa.geom.get(), Ta, sb.geom.get(), Tb, w.dreq, w.dres);
+      const double de = w.dres.min_distance - kExactTolerance;
+      if (!(de > contact)) return std::min(de, contact);  // also NaN
+      d = std::min(d, de);
+    }
+  }
+  return full ? std::max(d, lb1) : d;
+}
+
+// Sorted sweep over the certified pieces: the end of the prefix [0, t] known free, reported at
+// the last checked state inside it (a state OMPL may add to its tree).
+double certifiedPrefix(WsImpl& w) {
+  std::sort(w.certified.begin(), w.certified.end(),
+            [](const WsImpl::Interval& x, const WsImpl::Interval& y) { return x.lo < y.lo; });
+  double cover = 0.0, last = 0.0;
+  for (const auto& c : w.certified) {
+    if (c.lo > cover || (c.lo == cover && !c.closed)) break;
+    cover = std::max(cover, c.hi);
+    last = std::max(last, std::min(0.5 * (c.lo + c.hi), cover));
+  }
+  return last;
+}
+
+bool certifiedMotion(const ModelImpl& m, WsImpl& w, const Eigen::Ref<const VecX>& qa, const Eigen::Ref<const VecX>& qb,
+                     const MotionRequest& req, MotionResult& res) {
+  if (!(req.min_clearance > 0.0)) throw std::invalid_argument("checkMotion: min_clearance must be > 0");
+  const double keep = std::max(0.0, req.collision.margin) + req.min_clearance;  // clearance every point keeps
+  w.dq = qb - qa;
+  for (int e = 0; e < m.count(); ++e) w.delta[static_cast<std::size_t>(e)] = elementDelta(m, e, w.dq);
+  w.queue.clear();
+  w.certified.clear();
+  w.queue.push_back({0.0, 1.0, true});
+  std::size_t head = 0;
+  while (head < w.queue.size()) {
+    const WsImpl::Interval I = w.queue[head++];
+    if (res.states_checked >= req.max_checks) {
+      res.last_valid = certifiedPrefix(w);
+      return false;
+    }
+    const double t = 0.5 * (I.lo + I.hi), h = 0.5 * (I.hi - I.lo);
+    w.q_state = qa + t * w.dq;
+    updatePoses(m, w, w.q_state);
+    ++res.states_checked;
+    double radius = std::numeric_limits<double>::infinity();
+    for (const PairEntry& p : m.pairs) {
+      if (!classRequested(p.cls, req.collision)) continue;
+      const double s = w.delta[static_cast<std::size_t>(p.a)] + w.delta[static_cast<std::size_t>(p.b)];
+      const double d = certifiedPairBound(m, w, p, keep + s * h, keep, req.refine_gap, res.collision);
+      if (!(d > keep)) {
+        res.collision.in_collision = true;
+        res.collision.pairs.push_back({p.a, p.b});
+        res.collision.closest = {p.a, p.b};
+        res.collision.clearance = std::max(d, 0.0);
+        res.exact_queries = res.collision.exact_tests;
+        res.last_valid = certifiedPrefix(w);
+        return false;
+      }
+      if (s > 0.0) radius = std::min(radius, (d - keep) / s);
+    }
+    if (radius > h) {
+      w.certified.push_back(I);  // the closed interval
+      continue;
+    }
+    // The open interval (t - radius, t + radius) is free; its closed remainders are queued.
+    w.certified.push_back({t - radius, t + radius, false});
+    w.queue.push_back({I.lo, t - radius, true});
+    w.queue.push_back({t + radius, I.hi, true});
+  }
+  res.exact_queries = res.collision.exact_tests;
+  res.last_valid = 1.0;
+  res.valid = true;
+  return true;
+}
+
 bool nameMatches(const std::string& pattern, const std::string& element) {
   return element == pattern ||
          (element.size() > pattern.size() && element.compare(0, pattern.size(), pattern) == 0 && element[pattern.size()] == '/');
@@ -509,7 +768,8 @@ CollisionModel::CollisionModel(const CollisionScene& scene, const std::string& s
     for (const auto& s : spheres) m.spheres.push_back(s);
     el.sphere_end = static_cast<int>(m.spheres.size());
     el.analytic = !el.shapes.empty() && std::all_of(el.shapes.begin(), el.shapes.end(), [](const ShapeEntry& e) {
-      return e.type == ShapeType::Box || e.type == ShapeType::Sphere || e.type == ShapeType::Capsule;
+      return e.type == ShapeType::Box || e.type == ShapeType::Sphere || e.type == ShapeType::Capsule ||
+             e.type == ShapeType::Cylinder;
     });
     el.bound = enclosingSphere(std::vector<BoundingSphere>(m.spheres.begin() + el.sphere_begin, m.spheres.end()));
     m.by_name.emplace(el.name, static_cast<int>(m.elements.size()));
@@ -658,6 +918,7 @@ CollisionModel::CollisionModel(const CollisionScene& scene, const std::string& s
   double e2 = 0.0;
   for (const auto& r : m.robots) e2 += (r.model.upperLimits() - r.model.lowerLimits()).squaredNorm();
   m.extent = std::sqrt(e2);
+  computeElementLevers(m);
 }
 
 CollisionModel::~CollisionModel() = default;
@@ -688,6 +949,22 @@ std::vector<std::pair<std::string, std::string>> CollisionModel::allowedPairName
   return out;
 }
 const VecX& CollisionModel::leverArms() const { return impl_->lever; }
+double CollisionModel::elementLeverArm(int id, int k) const {
+  const Impl& m = *impl_;
+  if (id < 0 || id >= m.count() || k < 0 || k >= m.dof) throw std::out_of_range("elementLeverArm: index out of range");
+  const int row = m.lever_row[id];
+  if (row < 0) return 0.0;
+  const Element& el = m.elements[id];
+  const int o = m.offset[el.robot], n = m.robots[el.robot].model.dof();
+  return k >= o && k < o + n ? m.elem_lever[static_cast<std::size_t>(row + k - o)] : 0.0;
+}
+double CollisionModel::elementDisplacementBound(int id, const Eigen::Ref<const VecX>& qa, const Eigen::Ref<const VecX>& qb) const {
+  const Impl& m = *impl_;
+  if (qa.size() != m.dof || qb.size() != m.dof)
+    throw std::invalid_argument("elementDisplacementBound: expected " + std::to_string(m.dof) + " stacked joint values");
+  if (id < 0 || id >= m.count()) throw std::out_of_range("elementDisplacementBound: element id out of range");
+  return elementDelta(m, id, qb - qa);
+}
 double CollisionModel::maxExtent() const { return impl_->extent; }
 
 double CollisionModel::displacementBound(const Eigen::Ref<const VecX>& qa, const Eigen::Ref<const VecX>& qb) const {
@@ -757,6 +1034,8 @@ bool checkMotion(const CollisionModel& model, CollisionWorkspace& ws, const Eige
   result.collision.clear();
   result.displacement_bound = model.displacementBound(qa, qb);
   const double D = result.displacement_bound;
+  result.exact_queries = 0;
+  if (request.resolution == MotionResolution::Certified) return certifiedMotion(m, w, qa, qb, request, result);
 
   if (request.resolution == MotionResolution::ConservativeAdvancement) {
     // The exact clearance d of each state; contact when d < margin + min_clearance, and the

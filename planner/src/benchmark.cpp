@@ -123,8 +123,7 @@ BenchmarkResult runBenchmark(const Scene& scene, const std::string& experiment, 
   req.clearance = opt.clearance;
   req.resolution = opt.resolution;
   req.validate(model);
-  if (req.motion_check == MotionCheck::DisplacementBound)  // as plan() and OmplProblem
-    req.collision.margin = std::max(req.collision.margin, 0.5 * req.clearance);
+  req = detail::effectiveRequest(req);  // as plan() and OmplProblem (c/2 margin only with the displacement bound)
   {
     CollisionWorkspace ws(model);
     if (std::string p = stateProblem(model, ws, req.start, req.collision); !p.empty()) {
@@ -160,6 +159,9 @@ BenchmarkResult runBenchmark(const Scene& scene, const std::string& experiment, 
   MotionRequest ca, fine;
   ca.resolution = MotionResolution::ConservativeAdvancement;
   ca.collision.level = CheckLevel::Cascade;
+  // Contact below 0.05 mm; the certified planner keeps 0.1 mm (MotionRequest::min_clearance),
+  // so FCL's ~1e-6 m distance tolerance cannot turn a certified path into a flagged one.
+  ca.min_clearance = 5e-5;
   fine.resolution = MotionResolution::DisplacementBound;
   fine.max_displacement = opt.clearance / opt.recheck_factor;
   fine.collision.level = CheckLevel::Cascade;

@@ -211,10 +211,10 @@ class ValidityChecker : public ob::StateValidityChecker {
   Counters& counters_;
 };
 
-// Straight joint-space segments checked by coplan::checkMotion (DisplacementBound).
-class DisplacementMotionValidator : public ob::MotionValidator {
+// Straight joint-space segments checked by coplan::checkMotion (Certified or DisplacementBound).
+class CoplanMotionValidator : public ob::MotionValidator {
  public:
-  DisplacementMotionValidator(ob::SpaceInformation* si, const CollisionModel& model, WorkspacePool& pool,
+  CoplanMotionValidator(ob::SpaceInformation* si, const CollisionModel& model, WorkspacePool& pool,
                               const MotionRequest& request, Counters& counters)
       : ob::MotionValidator(si), model_(model), pool_(pool), request_(request), counters_(counters) {}
 
@@ -276,6 +276,39 @@ class CountingDiscreteValidator : public ob::DiscreteMotionValidator {
  private:
   Counters& counters_;
 };
+
+// The request plan() and OmplProblem really run: with the displacement bound, every accepted
+// state keeps a clearance of c/2 (the collision margin is raised to c/2), so a contact between
+// two checked states is impossible; the certified check and OMPL's discrete validator use the
+// user's margin as given (default 0).
+inline PlanningRequest effectiveRequest(const PlanningRequest& request) {
+  PlanningRequest req = request;
+  if (req.motion_check == MotionCheck::DisplacementBound)
+    req.collision.margin = std::max(req.collision.margin, 0.5 * req.clearance);
+  return req;
+}
+
+// Validity checker and motion validator of `req` (an effectiveRequest) on `si`.
+inline void setValidators(const ob::SpaceInformationPtr& si, const CollisionModel& model, WorkspacePool& pool,
+                          const PlanningRequest& req, Counters& counters) {
+  si->setStateValidityChecker(std::make_shared<ValidityChecker>(si, model, pool, req.collision, counters));
+  if (req.motion_check == MotionCheck::FixedResolution) {
+    si->setStateValidityCheckingResolution(req.resolution);
+    si->setMotionValidator(std::make_shared<CountingDiscreteValidator>(si.get(), counters));
+    return;
+  }
+  MotionRequest mreq;
+  if (req.motion_check == MotionCheck::Certified) {
+    mreq.resolution = MotionResolution::Certified;
+    mreq.max_checks = req.max_motion_states;
+  } else {
+    mreq.resolution = MotionResolution::DisplacementBound;
+    mreq.max_displacement = req.clearance;
+  }
+  mreq.collision = req.collision;
+  mreq.collision.stop_at_first = true;
+  si->setMotionValidator(std::make_shared<CoplanMotionValidator>(si.get(), model, pool, mreq, counters));
+}
 
 inline void setParams(ob::Planner& planner, const std::string& name, const std::map<std::string, std::string>& params) {
   for (const auto& [key, value] : params) {

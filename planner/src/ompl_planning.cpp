@@ -53,6 +53,7 @@ const char* toString(PlanStatus s) {
 
 const char* toString(MotionCheck m) {
   switch (m) {
+    case MotionCheck::Certified: return "certified";
     case MotionCheck::DisplacementBound: return "displacement-bound";
     case MotionCheck::FixedResolution: return "fixed-resolution";
   }
@@ -164,6 +165,10 @@ void PlanningRequest::validate(const CollisionModel& model) const {
     throw std::invalid_argument("PlanningRequest: time_limit must be positive and finite, got " + num(time_limit));
   if (motion_check == MotionCheck::DisplacementBound && !(clearance > 0.0 && std::isfinite(clearance)))
     throw std::invalid_argument("PlanningRequest: clearance must be positive, got " + num(clearance));
+  if (motion_check == MotionCheck::Certified && max_motion_states < 1)
+    throw std::invalid_argument("PlanningRequest: max_motion_states must be >= 1, got " + std::to_string(max_motion_states));
+  if (!(collision.margin >= 0.0) || !std::isfinite(collision.margin))
+    throw std::invalid_argument("PlanningRequest: collision margin must be >= 0, got " + num(collision.margin));
   if (motion_check == MotionCheck::FixedResolution && !(resolution > 0.0 && resolution <= 1.0))
     throw std::invalid_argument("PlanningRequest: resolution must be in (0, 1], got " + num(resolution));
 }
@@ -222,13 +227,9 @@ std::vector<VecX> solvePoseGoal(const CollisionModel& model, CollisionWorkspace&
 
 PlanResult plan(const CollisionModel& model, const PlanningRequest& request) {
   request.validate(model);
-  // With the displacement bound, a contact between two checked states penetrates at most c/2
-  // (docs/collision.md): every state the planner accepts therefore keeps a clearance of c/2,
-  // which makes each accepted segment collision-free, not merely "no obstacle thicker than c
-  // skipped".
-  PlanningRequest req = request;
-  if (req.motion_check == MotionCheck::DisplacementBound)
-    req.collision.margin = std::max(req.collision.margin, 0.5 * req.clearance);
+  // Certified (default): states need only be collision-free (plus the user's margin); the
+  // displacement bound raises the margin to c/2 (effectiveRequest, ompl_common.hpp).
+  const PlanningRequest req = effectiveRequest(request);
   PlanResult out;
   out.planner = req.planner;
   const int n = model.dof();
@@ -261,18 +262,7 @@ PlanResult plan(const CollisionModel& model, const PlanningRequest& request) {
   WorkspacePool pool(model);
   Counters counters;
   ob::SpaceInformationPtr si = makeSpace(model);
-  si->setStateValidityChecker(std::make_shared<ValidityChecker>(si, model, pool, req.collision, counters));
-  if (req.motion_check == MotionCheck::DisplacementBound) {
-    MotionRequest mreq;
-    mreq.resolution = MotionResolution::DisplacementBound;
-    mreq.max_displacement = req.clearance;
-    mreq.collision = req.collision;
-    mreq.collision.stop_at_first = true;
-    si->setMotionValidator(std::make_shared<DisplacementMotionValidator>(si.get(), model, pool, mreq, counters));
-  } else {
-    si->setStateValidityCheckingResolution(req.resolution);
-    si->setMotionValidator(std::make_shared<CountingDiscreteValidator>(si.get(), counters));
-  }
+  setValidators(si, model, pool, req, counters);
   si->setup();
 
   auto pdef = std::make_shared<ob::ProblemDefinition>(si);

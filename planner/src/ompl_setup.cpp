@@ -50,27 +50,13 @@ struct OmplProblem::Impl {
 OmplProblem::OmplProblem(const CollisionModel& model, const PlanningRequest& request)
     : impl_(std::make_unique<Impl>(model)) {
   request.validate(model);
-  // As plan(): with the displacement bound every accepted state keeps a clearance of c/2, so
-  // every accepted segment is collision-free (docs/planning.md, Motion validator).
-  PlanningRequest req = request;
-  if (req.motion_check == MotionCheck::DisplacementBound)
-    req.collision.margin = std::max(req.collision.margin, 0.5 * req.clearance);
+  // As plan(): the c/2 margin only with the displacement bound (effectiveRequest).
+  const PlanningRequest req = effectiveRequest(request);
   if (req.use_pose_goal) throw std::invalid_argument("OmplProblem: pose goals are not supported (give a joint goal)");
   const int n = model.dof();
   ob::SpaceInformationPtr si = makeSpace(model);
   Impl& I = *impl_;
-  si->setStateValidityChecker(std::make_shared<ValidityChecker>(si, model, I.pool, req.collision, I.counters));
-  if (req.motion_check == MotionCheck::DisplacementBound) {
-    MotionRequest mreq;
-    mreq.resolution = MotionResolution::DisplacementBound;
-    mreq.max_displacement = req.clearance;
-    mreq.collision = req.collision;
-    mreq.collision.stop_at_first = true;
-    si->setMotionValidator(std::make_shared<DisplacementMotionValidator>(si.get(), model, I.pool, mreq, I.counters));
-  } else {
-    si->setStateValidityCheckingResolution(req.resolution);
-    si->setMotionValidator(std::make_shared<CountingDiscreteValidator>(si.get(), I.counters));
-  }
+  setValidators(si, model, I.pool, req, I.counters);
   I.ss = std::make_shared<og::SimpleSetup>(si);
   ob::ScopedState<> start(si->getStateSpace()), goal(si->getStateSpace());
   for (int k = 0; k < n; ++k) {

@@ -146,6 +146,16 @@ class CollisionModel {
   /// Euclidean length of the joint box (OMPL's maximum extent of a real-vector space).
   double maxExtent() const;
 
+  /// Per-body lever arm R_kj (m; 1 for a prismatic joint k): an upper bound, over all
+  /// configurations, of the distance from stacked joint k's axis of any point of element `id`'s
+  /// sphere cover (which contains its geometry). 0 when joint k does not move the element
+  /// (other robots' joints, joints after the body, obstacles, the base). The carried object
+  /// counts as part of its carrier's last body: both share one row. docs/collision.md.
+  double elementLeverArm(int id, int k) const;
+  /// Upper bound of the path length of any point of element `id` along the straight segment
+  /// qa -> qb: sum_k |qb_k - qa_k| R_k,id (m; 0 for obstacles).
+  double elementDisplacementBound(int id, const Eigen::Ref<const VecX>& qa, const Eigen::Ref<const VecX>& qb) const;
+
   struct Impl;
   const Impl& impl() const { return *impl_; }
 
@@ -188,6 +198,9 @@ enum class MotionResolution {
   FixedFraction,      ///< OMPL-like: step = fraction * maxExtent() in joint space
   DisplacementBound,  ///< step such that no point moves more than max_displacement (m)
   ConservativeAdvancement,  ///< steps from exact clearance: continuous check, no gap skipped
+  /// Certified (continuous) check, steps from per-pair clearance lower bounds (sphere level,
+  /// exact FCL distance only where needed) and per-body displacement bounds; coarse to fine.
+  Certified,
 };
 const char* toString(MotionResolution r);
 
@@ -195,15 +208,24 @@ struct MotionRequest {
   MotionResolution resolution = MotionResolution::DisplacementBound;
   double fraction = 0.01;          ///< FixedFraction: OMPL's longest valid segment fraction
   double max_displacement = 0.01;  ///< DisplacementBound: clearance c (m) that is never skipped
-  double min_clearance = 1e-4;     ///< ConservativeAdvancement: closer than this counts as contact (m)
+  /// ConservativeAdvancement, Certified: closer than this (plus collision.margin) counts as
+  /// contact (m)
+  double min_clearance = 1e-4;
   int max_checks = 100000;         ///< give up (report invalid) beyond this many states
-  CollisionRequest collision;      ///< pair classes and level of each state check
+  /// Certified: the exact FCL distance of a pair is computed only when its sphere-level bound
+  /// is below contact or within `refine_gap` (m) of what the interval needs; otherwise the
+  /// interval is split on the sphere bound alone (both are sound; this trades checks for cost).
+  double refine_gap = 0.02;
+  /// Pair classes and level of each state check; for Certified only the pair classes and
+  /// `margin` are used (the certified check has its own hierarchy).
+  CollisionRequest collision;
 };
 
 struct MotionResult {
   bool valid = false;
   double last_valid = 0.0;    ///< fraction in [0, 1] of the segment known valid
   int states_checked = 0;
+  int exact_queries = 0;      ///< Certified: FCL distance queries
   double displacement_bound = 0.0;  ///< of the whole segment (m)
   CollisionResult collision;  ///< of the first colliding state
 };
@@ -213,7 +235,21 @@ struct MotionResult {
 double shapeDistance(const Shape& a, const Pose& T_world_a, const Shape& b, const Pose& T_world_b);
 bool shapesCollide(const Shape& a, const Pose& T_world_a, const Shape& b, const Pose& T_world_b);
 
-/// Checks the straight joint-space segment qa -> qb (endpoints included), from qa onwards.
+/// Checks the straight joint-space segment qa -> qb (endpoints included).
+///
+/// MotionResolution::Certified (the planner's default; also usable for verification):
+///   returns true only when the whole closed segment is proven to keep every checked pair
+///   (request.collision's pair classes) farther apart than collision.margin + min_clearance.
+///   Intervals [t-h, t+h] around checked states q(t) are certified when, for every pair,
+///   (delta_a + delta_b) h < d_ab - margin - min_clearance, with delta the per-body
+///   displacement bounds (elementDisplacementBound) and d_ab a lower bound of the pair's
+///   distance at q(t) (element bound, sphere level, exact FCL distance); otherwise the interval
+///   is split. Midpoints first (breadth first), so colliding segments fail fast. A state closer
+///   than margin + min_clearance (or in collision) makes the segment invalid, with the pair in
+///   result.collision and result.last_valid the end of the certified prefix from qa (a checked
+///   state). More than max_checks states: invalid (result.collision.in_collision false).
+///   Allocation free once the workspace's queues have grown.
+/// Other resolutions check discrete states from qa onwards (docs/collision.md).
 bool checkMotion(const CollisionModel& model, CollisionWorkspace& ws, const Eigen::Ref<const VecX>& qa,
                  const Eigen::Ref<const VecX>& qb, const MotionRequest& request, MotionResult& result);
 

@@ -22,7 +22,7 @@ struct BenchmarkOptions {
   double memory_limit = 4096;  ///< MB per run (OMPL's Benchmark::Request::maxMem)
   std::uint32_t seed = 1;      ///< ompl::RNG::setSeed before the experiment (0: OMPL's own)
   bool simplify = true;        ///< OMPL's SimpleSetup::simplifySolution after each solved run
-  MotionCheck motion_check = MotionCheck::DisplacementBound;
+  MotionCheck motion_check = MotionCheck::Certified;
   double clearance = 0.01;     ///< m, DisplacementBound step (PlanningRequest::clearance)
   double resolution = 0.01;    ///< FixedResolution fraction (OMPL's default 1 %)
   bool trajectory = true;      ///< time law + verification + retiming per solved run
@@ -61,7 +61,7 @@ struct BenchmarkResult {
 /// payload from the carried object) and writes `log_path` (directories must exist;
 /// "" writes nothing) with Benchmark::saveResultsToFile. Experiment name `experiment`;
 /// experiment properties "family STRING" and "problem STRING". A start or goal in collision,
-/// closer than c/2 to an obstacle (DisplacementBound) or outside the limits, or a task without
+/// closer than c/2 to an obstacle (with DisplacementBound) or outside the limits, or a task without
 /// joint goals, skips the problem (result.skipped says why). Throws std::invalid_argument on
 /// misuse (unknown planner or parameter, runs < 1).
 BenchmarkResult runBenchmark(const Scene& scene, const std::string& experiment, const std::string& family,

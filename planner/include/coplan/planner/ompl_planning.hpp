@@ -28,6 +28,10 @@ const char* toString(PlanStatus s);
 
 /// How OMPL checks the straight joint-space segment between two states.
 enum class MotionCheck {
+  /// coplan's checkMotion with MotionResolution::Certified (default): a segment is accepted
+  /// only when proven to keep every point farther than collision.margin + 0.1 mm from contact
+  /// (clearance lower bounds and per-body displacement bounds; docs/collision.md).
+  Certified,
   /// coplan's checkMotion with MotionResolution::DisplacementBound: no point of any body moves
   /// more than `clearance` (m) between two checked states (docs/collision.md).
   DisplacementBound,
@@ -67,12 +71,19 @@ struct PlanningRequest {
   bool simplify = true;                    ///< shortcut, then smooth (PathSimplifier)
   bool smooth = true;                      ///< B-spline smoothing after shortcutting
 
-  MotionCheck motion_check = MotionCheck::DisplacementBound;
-  /// m, DisplacementBound step c. Every accepted state keeps a clearance of c/2 (the collision
-  /// margin is raised to c/2), so every accepted segment is collision-free.
+  MotionCheck motion_check = MotionCheck::Certified;
+  /// m, DisplacementBound step c. With DisplacementBound every accepted state keeps a clearance
+  /// of c/2 (the collision margin is raised to c/2), so every accepted segment is
+  /// collision-free. Not used by Certified, whose states need only keep collision.margin.
   double clearance = 0.01;
+  /// Certified: a segment needing more checked states than this is rejected (bounds the work
+  /// near contact).
+  int max_motion_states = 20000;
   double resolution = 0.01;   ///< FixedResolution: fraction of maxExtent()
-  CollisionRequest collision;  ///< pair classes and level of every state check
+  /// Pair classes and level of every state check; collision.margin (m, default 0) is the
+  /// clearance every accepted state (and, with Certified, every point of every accepted
+  /// segment) keeps.
+  CollisionRequest collision;
   bool ompl_log = false;      ///< let OMPL print its messages (off: silenced during plan())
 
   /// Throws std::invalid_argument for wrong sizes, non-finite numbers, a non-positive time

@@ -2,7 +2,7 @@
 // The OMPL problem plan() solves, as an ompl::geometric::SimpleSetup for tools that drive OMPL
 // themselves (ompl::tools::Benchmark in benchmark.cpp). Built the way ompl_planning.cpp builds
 // its problem: real-vector joint box, coplan validity checker (CollisionRequest), motion
-// validator (DisplacementBound via checkMotion, or OMPL's DiscreteMotionValidator), single goal
+// validator (Certified or DisplacementBound via checkMotion, or OMPL's DiscreteMotionValidator), single goal
 // state (threshold 1e-9), path-length objective with an infinite cost threshold. OMPL types are
 // only forward-declared here; include OMPL headers yourself to use them.
 
@@ -28,7 +28,7 @@ namespace coplan::planner {
 struct CheckCounts {
   long validity = 0;       ///< state validity checker calls
   long motions = 0;        ///< motion validator calls
-  long motion_states = 0;  ///< states checked inside DisplacementBound motion checks
+  long motion_states = 0;  ///< states checked inside coplan (Certified, DisplacementBound) motion checks
   long total() const { return validity + motion_states; }  ///< collision checks
 };
 

@@ -1,0 +1,231 @@
+// Certified motion checks (MotionResolution::Certified, docs/collision.md): per-body
+// displacement bounds against sampled points, thin (2 mm) boards against dense exact
+// re-checks, and planners' paths re-checked finely on such a scene.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "coplan/geometry/collision.hpp"
+#include "coplan/geometry/scene.hpp"
+#include "coplan/planner/ompl_planning.hpp"
+
+namespace coplan {
+namespace {
+
+std::string src(const std::string& rel) { return std::string(COPLAN_SOURCE_DIR) + "/" + rel; }
+
+// The bundled Panda (hand, fingers, the 1 kg box it carries) of the default scene, with the
+// table and shelf replaced by 2 mm boards around it.
+CollisionScene thinBoardScene() {
+  CollisionScene s = loadScene(src("scenes/panda_table_shelf.yaml")).collision;
+  s.obstacles.clear();
+  s.allowed_pairs.clear();
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> a(-M_PI, M_PI), r(0.35, 0.7), z(0.1, 0.9);
+  for (int i = 0; i < 6; ++i) {
+    const double phi = a(rng), rho = r(rng);
+    Obstacle o;
+    o.name = "board" + std::to_string(i);
+    // Vertical board, 2 mm thick, facing the base.
+    o.T_world_obstacle = s.robots[0].model.T_world_base *
+                         makePose(rotationFromRpy(0, 0, phi), Vec3(rho * std::cos(phi), rho * std::sin(phi), z(rng)));
+    o.shapes.push_back(Shape::box(Vec3(0.002, 0.5, 0.5)));
+    s.obstacles.push_back(o);
+  }
+  return s;
+}
+
+VecX randomConfiguration(const CollisionModel& model, std::mt19937& rng) {
+  const RobotModel& r = model.robot(0);
+  VecX q(model.dof());
+  for (int j = 0; j < model.dof(); ++j)
+    q[j] = std::uniform_real_distribution<double>(r.joints[j].limits.q_min, r.joints[j].limits.q_max)(rng);
+  return q;
+}
+
+// Dense exact re-check: n + 1 evenly spaced states with the exact cascade; the smallest
+// clearance when `distance` (0 on a collision).
+bool denseFree(const CollisionModel& model, CollisionWorkspace& ws, const VecX& qa, const VecX& qb, int n,
+               double margin = 0.0) {
+  CollisionRequest req;
+  req.margin = margin;
+  CollisionResult res;
+  for (int i = 0; i <= n; ++i)
+    if (checkCollision(model, ws, qa + (static_cast<double>(i) / n) * (qb - qa), req, res)) return false;
+  return true;
+}
+
+TEST(ElementLeverArms, BoundSampledDisplacementsOfEveryBody) {
+  const CollisionModel model(loadScene(src("scenes/panda_table_shelf.yaml")).collision);
+  CollisionWorkspace ws(model);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const int steps = 200;
+  int moving = 0;
+  for (int seg = 0; seg < 60; ++seg) {
+    const VecX qa = randomConfiguration(model, rng), qb = randomConfiguration(model, rng);
+    for (int e = 0; e < model.elementCount(); ++e) {
+      const double bound = model.elementDisplacementBound(e, qa, qb);
+      EXPECT_LE(bound, model.displacementBound(qa, qb) + 1e-12) << model.elementName(e);
+      // Points of the sphere cover: centres and random points inside each sphere.
+      std::vector<Vec3> local;
+      for (const auto& s : model.elementSpheres(e)) {
+        local.push_back(s.center);
+        for (int k = 0; k < 4; ++k) {
+          Vec3 d(u(rng), u(rng), u(rng));
+          local.push_back(s.center + s.radius * d.normalized());
+        }
+      }
+      std::vector<Vec3> prev(local.size());
+      std::vector<double> travelled(local.size(), 0.0);
+      for (int k = 0; k <= steps; ++k) {
+        updateCollisionPoses(model, ws, qa + (static_cast<double>(k) / steps) * (qb - qa));
+        for (std::size_t p = 0; p < local.size(); ++p) {
+          const Vec3 x = ws.elementPose(e) * local[p];
+          if (k > 0) travelled[p] += (x - prev[p]).norm();
+          prev[p] = x;
+        }
+      }
+      for (double t : travelled) EXPECT_LE(t, bound + 1e-9) << model.elementName(e);
+      if (bound > 0.0) ++moving;
+    }
+  }
+  EXPECT_GT(moving, 0);
+  // The base does not move; the distal body's bound is tighter than the all-bodies one.
+  const int base = model.findElement("panda/base");
+  ASSERT_GE(base, 0);
+  for (int k = 0; k < model.dof(); ++k) EXPECT_EQ(model.elementLeverArm(base, k), 0.0);
+  const int link2 = model.findElement("panda/link2");
+  ASSERT_GE(link2, 0);
+  EXPECT_LT(model.elementLeverArm(link2, 0), model.leverArms()[0]);
+  EXPECT_EQ(model.elementLeverArm(link2, 3), 0.0);  // joint 4 does not move link 2
+}
+
+// Random segments against 2 mm boards: every accepted segment is free at 10 000 exact states,
+// and (contrapositive, counted) every segment the dense check finds colliding is rejected.
+TEST(CertifiedMotion, ThinBoardsNeverPassUnseen) {
+  const CollisionModel model(thinBoardScene());
+  CollisionWorkspace ws(model);
+  std::mt19937 rng(3);
+  MotionRequest cert;
+  cert.resolution = MotionResolution::Certified;
+  MotionRequest ca;
+  ca.resolution = MotionResolution::ConservativeAdvancement;
+  MotionResult r, rca;
+  int accepted = 0, rejected = 0, dense_colliding = 0, tried = 0;
+  while (tried < 120) {
+    const VecX qa = randomConfiguration(model, rng);
+    if (!isCollisionFree(model, ws, qa)) continue;
+    // Short to long segments: distal links sweep up to metres.
+    const double scale = std::uniform_real_distribution<double>(0.05, 1.0)(rng);
+    VecX qb = qa + scale * (randomConfiguration(model, rng) - qa);
+    if (!isCollisionFree(model, ws, qb)) continue;
+    ++tried;
+    const bool ok = checkMotion(model, ws, qa, qb, cert, r);
+    const bool dense = denseFree(model, ws, qa, qb, 10000);
+    if (!dense) ++dense_colliding;
+    if (ok) {
+      ++accepted;
+      EXPECT_TRUE(dense) << "certified accepted a colliding segment (" << tried << ")";
+      EXPECT_DOUBLE_EQ(r.last_valid, 1.0);
+    } else {
+      ++rejected;
+      EXPECT_LT(r.last_valid, 1.0);
+    }
+    if (!dense) {
+      EXPECT_FALSE(ok);
+    }
+    // Agreement with the exact continuous check: a segment it finds in contact is rejected,
+    // and a certified segment passes it.
+    checkMotion(model, ws, qa, qb, ca, rca);
+    if (!rca.valid && rca.collision.in_collision) {
+      EXPECT_FALSE(ok);
+    }
+    if (ok) {
+      EXPECT_TRUE(rca.valid);
+    }
+  }
+  EXPECT_GT(accepted, 10);
+  EXPECT_GT(dense_colliding, 10);
+  EXPECT_GE(rejected, dense_colliding);
+}
+
+TEST(CertifiedMotion, MarginIsKeptAlongAcceptedSegments) {
+  const CollisionModel model(thinBoardScene());
+  CollisionWorkspace ws(model);
+  std::mt19937 rng(8);
+  MotionRequest cert;
+  cert.resolution = MotionResolution::Certified;
+  cert.collision.margin = 0.03;
+  MotionResult r;
+  int accepted = 0, tried = 0;
+  while (tried < 60) {
+    const VecX qa = randomConfiguration(model, rng);
+    const VecX qb = qa + 0.3 * (randomConfiguration(model, rng) - qa);
+    ++tried;
+    if (!checkMotion(model, ws, qa, qb, cert, r)) continue;
+    ++accepted;
+    EXPECT_TRUE(denseFree(model, ws, qa, qb, 2000, 0.03)) << tried;
+  }
+  EXPECT_GT(accepted, 5);
+}
+
+// The last valid state reported for a rejected segment is collision-free and before the board.
+TEST(CertifiedMotion, LastValidIsAFreeStateBeforeTheCollision) {
+  const CollisionModel model(thinBoardScene());
+  CollisionWorkspace ws(model);
+  std::mt19937 rng(21);
+  MotionRequest cert;
+  cert.resolution = MotionResolution::Certified;
+  MotionResult r;
+  int checked = 0;
+  for (int i = 0; i < 400 && checked < 20; ++i) {
+    const VecX qa = randomConfiguration(model, rng), qb = randomConfiguration(model, rng);
+    if (!isCollisionFree(model, ws, qa) || checkMotion(model, ws, qa, qb, cert, r) || !r.collision.in_collision) continue;
+    ++checked;
+    const VecX qv = qa + r.last_valid * (qb - qa);
+    EXPECT_TRUE(isCollisionFree(model, ws, qv));
+    EXPECT_TRUE(denseFree(model, ws, qa, qv, 2000)) << "prefix [0, last_valid] must be free";
+  }
+  EXPECT_GT(checked, 5);
+}
+
+// Several planners on the thin-board scene: returned paths are free under the exact continuous
+// check and at 2000 exact states per segment.
+TEST(CertifiedPlanning, PlannersReturnFreePathsAmongThinBoards) {
+  const CollisionModel model(thinBoardScene());
+  CollisionWorkspace ws(model);
+  std::mt19937 rng(4);
+  VecX start, goal;
+  for (int i = 0; i < 1000; ++i) {  // a start and goal the straight segment between does not join
+    start = randomConfiguration(model, rng);
+    goal = randomConfiguration(model, rng);
+    if (!isCollisionFree(model, ws, start) || !isCollisionFree(model, ws, goal)) continue;
+    if (!denseFree(model, ws, start, goal, 2000)) break;
+  }
+  ASSERT_FALSE(denseFree(model, ws, start, goal, 2000));
+  MotionRequest ca;
+  ca.resolution = MotionResolution::ConservativeAdvancement;
+  ca.min_clearance = 5e-5;
+  MotionResult r;
+  for (const std::string name : {"RRTConnect", "PRM", "BiTRRT", "LazyPRM", "KPIECE1", "RRTstar"}) {
+    planner::PlanningRequest req;
+    req.start = start;
+    req.goal = goal;
+    req.planner = name;
+    req.seed = 17;
+    req.time_limit = 10.0;
+    const planner::PlanResult res = planner::plan(model, req);
+    ASSERT_EQ(res.status, planner::PlanStatus::Solved) << name << ": " << res.message;
+    for (std::size_t i = 1; i < res.waypoints.size(); ++i) {
+      EXPECT_TRUE(checkMotion(model, ws, res.waypoints[i - 1], res.waypoints[i], ca, r)) << name << " segment " << i;
+      EXPECT_TRUE(denseFree(model, ws, res.waypoints[i - 1], res.waypoints[i], 2000)) << name << " segment " << i;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace coplan
