@@ -540,9 +540,14 @@ TEST(MotionCheck, ThinWallSkippedByFixedFractionIsCaughtByTheDisplacementBound) 
   req.resolution = MotionResolution::ConservativeAdvancement;
   EXPECT_FALSE(checkMotion(model, ws, qa, qb, req, res));
   EXPECT_NEAR(res.last_valid * 1.0 + 0.2, a, 0.06);
-  // A free segment passes all three.
+  req.resolution = MotionResolution::Certified;
+  EXPECT_FALSE(checkMotion(model, ws, qa, qb, req, res));
+  EXPECT_TRUE(res.collision.in_collision);
+  EXPECT_LT(res.last_valid * 1.0 + 0.2, a);
+  // A free segment passes all four.
   qb << 0.6, 0.0;
-  for (auto r : {MotionResolution::FixedFraction, MotionResolution::DisplacementBound, MotionResolution::ConservativeAdvancement}) {
+  for (auto r : {MotionResolution::FixedFraction, MotionResolution::DisplacementBound, MotionResolution::ConservativeAdvancement,
+                 MotionResolution::Certified}) {
     req.resolution = r;
     EXPECT_TRUE(checkMotion(model, ws, qa, qb, req, res)) << toString(r);
   }

@@ -216,6 +216,7 @@ struct CollisionWorkspace::Impl {
   };
   std::vector<Interval> queue;
   std::vector<Interval> certified;
+  int hint = 0;  ///< pair that limited the last certified state (checked first)
   CollisionResult scratch;
   // Broadphase reference: one FCL object per shape, all in one dynamic AABB tree.
   std::vector<std::unique_ptr<fcl::CollisionObjectd>> objects;
@@ -707,12 +708,21 @@ bool certifiedMotion(const ModelImpl& m, WsImpl& w, const Eigen::Ref<const VecX>
     w.q_state = qa + t * w.dq;
     updatePoses(m, w, w.q_state);
     ++res.states_checked;
+    // Branch and bound over the pairs: a pair is refined only as far as needed to beat the
+    // smallest radius found so far (starting at h), and the pair that limited the previous
+    // state is tried first.
     double radius = std::numeric_limits<double>::infinity();
-    for (const PairEntry& p : m.pairs) {
+    const int np = static_cast<int>(m.pairs.size());
+    const int first = w.hint < np ? w.hint : 0;
+    for (int ip = 0; ip < np; ++ip) {
+      const int pi = ip + first < np ? ip + first : ip + first - np;
+      const PairEntry& p = m.pairs[static_cast<std::size_t>(pi)];
       if (!classRequested(p.cls, req.collision)) continue;
       const double s = w.delta[static_cast<std::size_t>(p.a)] + w.delta[static_cast<std::size_t>(p.b)];
-      const double d = certifiedPairBound(m, w, p, keep + s * h, keep, req.refine_gap, res.collision);
+      const double cap = std::min(h, radius);
+      const double d = certifiedPairBound(m, w, p, keep + s * cap, keep, req.refine_gap, res.collision);
       if (!(d > keep)) {
+        w.hint = pi;
         res.collision.in_collision = true;
         res.collision.pairs.push_back({p.a, p.b});
         res.collision.closest = {p.a, p.b};
@@ -721,7 +731,10 @@ bool certifiedMotion(const ModelImpl& m, WsImpl& w, const Eigen::Ref<const VecX>
         res.last_valid = certifiedPrefix(w);
         return false;
       }
-      if (s > 0.0) radius = std::min(radius, (d - keep) / s);
+      if (s > 0.0 && (d - keep) / s < radius) {
+        radius = (d - keep) / s;
+        if (radius <= h) w.hint = pi;
+      }
     }
     if (radius > h) {
       w.certified.push_back(I);  // the closed interval

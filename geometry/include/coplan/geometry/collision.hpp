@@ -215,7 +215,7 @@ struct MotionRequest {
   /// Certified: the exact FCL distance of a pair is computed only when its sphere-level bound
   /// is below contact or within `refine_gap` (m) of what the interval needs; otherwise the
   /// interval is split on the sphere bound alone (both are sound; this trades checks for cost).
-  double refine_gap = 0.02;
+  double refine_gap = 0.005;
   /// Pair classes and level of each state check; for Certified only the pair classes and
   /// `margin` are used (the certified check has its own hierarchy).
   CollisionRequest collision;
