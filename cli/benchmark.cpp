@@ -67,7 +67,9 @@ std::vector<Problem> expandInputs(const BenchmarkArgs& a) {
       std::vector<std::string> names;
       for (const auto& e : fs::directory_iterator(in, ec)) names.push_back(e.path().filename().string());
       std::sort(names.begin(), names.end());
-      const std::string family = a.family.empty() ? fs::absolute(in).lexically_normal().filename().string() : a.family;
+      fs::path dir_path = fs::absolute(in).lexically_normal();
+      if (dir_path.filename().empty()) dir_path = dir_path.parent_path();  // "DIR/" names the family DIR too
+      const std::string family = a.family.empty() ? dir_path.filename().string() : a.family;
       int count = 0;
       for (const std::string& n : names) {
         std::smatch m;
