@@ -27,6 +27,8 @@ find_package(yaml-cpp REQUIRED)
 find_package(ompl REQUIRED)
 find_package(fcl REQUIRED)
 find_package(assimp REQUIRED)
+find_package(urdfdom REQUIRED)
+find_package(tinyxml2 REQUIRED)
 
 add_compile_options(-Wall -Wextra)
 

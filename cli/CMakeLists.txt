@@ -14,6 +14,7 @@ add_executable(coplan
   outputs.cpp
   plan_and_verify.cpp
   import_moveit.cpp
+  import_urdf.cpp
   benchmark.cpp
   planners.cpp)
 target_link_libraries(coplan PRIVATE coplan::dynamics coplan::planner CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -12,6 +12,10 @@
 
 #include "commands.hpp"
 
+namespace coplan::cli {
+CLI::App* addImportUrdfCommand(CLI::App& app, std::function<int()>& run);  // import_urdf.cpp
+}
+
 #ifndef COPLAN_VERSION
 #define COPLAN_VERSION "unknown"
 #endif
@@ -151,10 +155,11 @@ int run(int argc, char** argv) {
                               ->check(CLI::PositiveNumber);
   verify->add_option("--out", verify_args.out, "Write report.json and torques.csv into DIR")->type_name("DIR");
 
-  std::function<int()> import_run, bench_run, planners_run;
+  std::function<int()> import_run, bench_run, planners_run, urdf_run;
   auto* planners = addPlannersCommand(app, planners_run);
   auto* import_moveit = addImportMoveItCommand(app, import_run);
   auto* bench = addBenchmarkCommand(app, bench_run);
+  auto* import_urdf = addImportUrdfCommand(app, urdf_run);
 
   const auto subs = app.get_subcommands([](const CLI::App*) { return true; });
   const bool known = argc > 1 && std::any_of(subs.begin(), subs.end(), [&](const CLI::App* s) {
@@ -188,6 +193,7 @@ int run(int argc, char** argv) {
     return runPlanAndVerify(pv_args);
   }
   if (import_moveit->parsed()) return import_run();
+  if (import_urdf->parsed()) return urdf_run();
   if (planners->parsed()) return planners_run();
   if (bench->parsed()) return bench_run();
   if (verify->parsed()) {

@@ -15,6 +15,7 @@ add_library(coplan_geometry
   src/robot_io.cpp
   src/kinematics.cpp
   src/inverse_kinematics.cpp
+  src/urdf_import.cpp
   ${COPLAN_EMBEDDED})
 # Collision layer (shapes, meshes, bounding spheres, FCL world); sources appear as they land.
 foreach(src shapes mesh bounding_spheres collision scene moveit_import)
@@ -29,6 +30,8 @@ target_include_directories(coplan_geometry PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(coplan_geometry PUBLIC Eigen3::Eigen PRIVATE yaml-cpp fcl assimp::assimp)
+# URDF import (urdf_import.cpp): urdfdom and tinyxml2 (SRDF), private; no header of theirs is public.
+target_link_libraries(coplan_geometry PRIVATE urdfdom::urdfdom_model tinyxml2::tinyxml2)
 target_compile_features(coplan_geometry PUBLIC cxx_std_17)
 # Data (meshes/) of the bundled robots and scenes: the source tree when built, else the install.
 target_compile_definitions(coplan_geometry PRIVATE COPLAN_DATA_DIR="${PROJECT_SOURCE_DIR}"

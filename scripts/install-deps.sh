@@ -11,6 +11,7 @@ packages=(
   libboost-serialization-dev libboost-filesystem-dev libboost-system-dev libode-dev  # OMPL's CMake config needs these
   libfcl-dev libccd-dev         # collision checking
   libassimp-dev                 # mesh loading
+  liburdfdom-dev liburdfdom-headers-dev libconsole-bridge-dev libtinyxml-dev libtinyxml2-dev  # URDF import (urdfdom), SRDF (tinyxml2)
   libcli11-dev nlohmann-json3-dev  # command line and JSON output
   libgtest-dev libgmock-dev     # tests
   libbenchmark-dev              # microbenchmarks

@@ -8,6 +8,7 @@
 #include "coplan/geometry/robot_io.hpp"
 
 #include "coplan/geometry/robot_description.hpp"
+#include "coplan/geometry/urdf_import.hpp"
 #include "yaml_reader.hpp"
 
 #include <yaml-cpp/yaml.h>
@@ -535,6 +536,10 @@ RobotDescription parseRobotDescription(const std::string& text, const std::strin
 }
 
 RobotDescription loadRobotDescriptionFile(const std::string& path) {
+  if (isUrdfPath(path)) {  // URDF import (urdf_import.cpp)
+    UrdfImport im = importUrdf(path);
+    return RobotDescription{std::move(im.model), std::move(im.geometry), true};
+  }
   const std::string text = detail::readTextFile(path, "robot file");
   return parseRobotDescription(text, path, std::filesystem::path(path).parent_path().string());
 }
@@ -564,6 +569,7 @@ RobotDescription loadRobotDescription(const std::string& name_or_path) {
 }
 
 RobotModel loadRobotFile(const std::string& path) {
+  if (isUrdfPath(path)) return importUrdf(path, [] { UrdfImportOptions o; o.load_meshes = false; return o; }()).model;  // URDF import
   return parseRobotYaml(detail::readTextFile(path, "robot file"), path);
 }
 

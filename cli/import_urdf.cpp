@@ -1,0 +1,76 @@
+// coplan import-urdf: a URDF (+ SRDF) -> a coplan robot file (docs/robot-format.md, "Importing a
+// URDF"). The file is written only when the whole import and its re-parse succeeded.
+
+#include <CLI/CLI.hpp>
+
+#include <filesystem>
+#include <iostream>
+#include <memory>
+
+#include "commands.hpp"
+#include "coplan/geometry/robot_description.hpp"
+#include "coplan/geometry/urdf_import.hpp"
+#include "parse.hpp"
+
+namespace coplan::cli {
+
+namespace {
+
+struct ImportUrdfArgs {
+  std::string urdf, out;
+  UrdfImportOptions options;
+};
+
+int runImportUrdf(const ImportUrdfArgs& args) {
+  const UrdfImport im = importUrdf(args.urdf, args.options);  // ModelError -> exit 2
+  const bool to_stdout = args.out.empty() || args.out == "-";
+  const std::string out_dir =
+      to_stdout ? std::filesystem::current_path().string()
+                : std::filesystem::absolute(args.out).parent_path().string();
+  const std::string text = urdfImportYaml(im, out_dir);
+  // Validated exactly as loading the written file will see it (meshes included).
+  const RobotDescription check = parseRobotDescription(text, to_stdout ? "<import-urdf output>" : args.out, out_dir);
+  for (const std::string& w : im.warnings) std::cerr << "coplan: warning: " << args.urdf << ": " << w << "\n";
+  if (to_stdout) {
+    writeStdout(text);
+  } else {
+    writeFileAtomically(args.out, text);
+    std::size_t shapes = 0;
+    for (const auto& b : check.geometry.bodies) shapes += b.shapes.size();
+    std::cerr << "coplan: wrote " << args.out << " (" << check.model.dof() << " joints, chain "
+              << im.chain_links.front() << " -> " << im.tip_link << ", " << shapes << " shapes, "
+              << im.allowed_pairs.size() << " SRDF allowed pairs)\n";
+  }
+  return kSuccess;
+}
+
+}  // namespace
+
+CLI::App* addImportUrdfCommand(CLI::App& app, std::function<int()>& run) {
+  auto args = std::make_shared<ImportUrdfArgs>();
+  auto* sub = app.add_subcommand("import-urdf", "Convert a URDF serial chain (+ SRDF) to a coplan robot file");
+  sub->footer(
+      "Derives the modified-DH table from the joint axes; fixed joints and branches (gripper\n"
+      "fingers) are folded into the bodies; inertials and collision shapes are moved into the DH\n"
+      "frames; the world is the URDF's root link frame. Acceleration limits are not in a URDF:\n"
+      "a_max = v_max / --acceleration-time (default 0.3 s), reported as a warning.\n"
+      "Exit code 0 written; 2 malformed input (the message names the file and element; nothing\n"
+      "is written).");
+  sub->add_option("URDF", args->urdf, "URDF file")->required()->type_name("ROBOT.urdf");
+  sub->add_option("--srdf", args->options.srdf_path, "SRDF: planning group chain, disable_collisions pairs")->type_name("FILE");
+  sub->add_option("--group", args->options.group, "SRDF group whose chain to use (default: the first with a chain)")
+      ->type_name("NAME");
+  sub->add_option("--base", args->options.base_link, "Base link of the chain")->type_name("LINK");
+  sub->add_option("--tip", args->options.tip_link, "Tip link of the chain (its frame becomes the tool)")->type_name("LINK");
+  sub->add_option("--package-root", args->options.package_root, "Directory where package://PKG/... resolves")
+      ->type_name("DIR");
+  sub->add_option("--name", args->options.name, "Robot name (default: the URDF's)")->type_name("NAME");
+  sub->add_option("--acceleration-time", args->options.acceleration_time, "a_max = v_max / S for every joint")
+      ->type_name("S")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("-o,--out", args->out, "Output robot file (default: stdout)")->type_name("FILE");
+  run = [args] { return runImportUrdf(*args); };
+  return sub;
+}
+
+}  // namespace coplan::cli
