@@ -3,6 +3,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <cmath>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -18,10 +19,25 @@ namespace {
 
 struct ImportUrdfArgs {
   std::string urdf, out;
+  std::vector<std::string> joint_values;  ///< "NAME=V" for joints off the chain
   UrdfImportOptions options;
 };
 
-int runImportUrdf(const ImportUrdfArgs& args) {
+int runImportUrdf(ImportUrdfArgs args) {
+  for (const std::string& jv : args.joint_values) {
+    const auto eq = jv.find('=');
+    if (eq == std::string::npos || eq == 0) throw UsageError("--joint-value: expected NAME=VALUE, got '" + jv + "'");
+    std::size_t used = 0;
+    double v = 0.0;
+    try {
+      v = std::stod(jv.substr(eq + 1), &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != jv.size() - eq - 1 || !std::isfinite(v))
+      throw UsageError("--joint-value: '" + jv.substr(eq + 1) + "' is not a finite number (in '" + jv + "')");
+    args.options.joint_values[jv.substr(0, eq)] = v;
+  }
   const UrdfImport im = importUrdf(args.urdf, args.options);  // ModelError -> exit 2
   const bool to_stdout = args.out.empty() || args.out == "-";
   const std::string out_dir =
@@ -64,6 +80,8 @@ CLI::App* addImportUrdfCommand(CLI::App& app, std::function<int()>& run) {
   sub->add_option("--tip", args->options.tip_link, "Tip link of the chain (its frame becomes the tool)")->type_name("LINK");
   sub->add_option("--package-root", args->options.package_root, "Directory where package://PKG/... resolves")
       ->type_name("DIR");
+  sub->add_option("--joint-value", args->joint_values, "Value of a joint off the chain (default 0), repeatable")
+      ->type_name("NAME=V");
   sub->add_option("--name", args->options.name, "Robot name (default: the URDF's)")->type_name("NAME");
   sub->add_option("--acceleration-time", args->options.acceleration_time, "a_max = v_max / S for every joint")
       ->type_name("S")

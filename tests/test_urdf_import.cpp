@@ -319,7 +319,7 @@ TEST(UrdfImport, RobotFileRoundTripGivesTheSameModelAndGeometry) {
 }
 
 // ---- malformed URDFs -------------------------------------------------------------------------
-class Malformed : public ::testing::Test {
+class UrdfMalformed : public ::testing::Test {
  protected:
   fs::path dir = fs::temp_directory_path() / "coplan_urdf_malformed";
   void SetUp() override { fs::create_directories(dir); }
@@ -350,47 +350,47 @@ class Malformed : public ::testing::Test {
   }
 };
 
-TEST_F(Malformed, GoodSmallUrdfImports) {
+TEST_F(UrdfMalformed, GoodSmallUrdfImports) {
   const std::string p = write("good", "<link name=\"a\"/><link name=\"b\">" + inertial() + "</link><link name=\"c\">" +
                                           inertial() + "</link>" + joint("j1", "a", "b") + joint("j2", "b", "c", "revolute", "0.2 0 0"));
   const UrdfImport im = importUrdf(p);
   EXPECT_EQ(im.model.dof(), 2);
 }
 
-TEST_F(Malformed, MissingLink) {
+TEST_F(UrdfMalformed, MissingLink) {
   expectError(write("missing_link", "<link name=\"a\"/><link name=\"b\">" + inertial() + "</link>" + joint("j1", "a", "b") +
                                         joint("j2", "b", "ghost")),
               {"ghost"});
 }
 
-TEST_F(Malformed, LinkWithTwoParents) {
+TEST_F(UrdfMalformed, LinkWithTwoParents) {
   expectError(write("two_parents", "<link name=\"a\"/><link name=\"b\">" + inertial() + "</link><link name=\"c\">" +
                                        inertial() + "</link>" + joint("j1", "a", "b") + joint("j2", "a", "c") +
                                        joint("j3", "c", "b")),
               {"link 'b'", "two parents"});
 }
 
-TEST_F(Malformed, LoopDetachedFromTheRoot) {
+TEST_F(UrdfMalformed, LoopDetachedFromTheRoot) {
   expectError(write("loop", "<link name=\"a\"/><link name=\"b\">" + inertial() + "</link><link name=\"c\">" + inertial() +
                                 "</link><link name=\"d\">" + inertial() + "</link>" + joint("j1", "a", "b") +
                                 joint("j2", "c", "d") + joint("j3", "d", "c")),
               {"loop"});
 }
 
-TEST_F(Malformed, FloatingJointInTheChain) {
+TEST_F(UrdfMalformed, FloatingJointInTheChain) {
   expectError(write("floating", "<link name=\"a\"/><link name=\"b\">" + inertial() + "</link><link name=\"c\">" +
                                     inertial() + "</link>" + joint("j1", "a", "b", "floating") + joint("j2", "b", "c")),
               {"joint 'j1'", "floating"});
 }
 
-TEST_F(Malformed, MissingMesh) {
+TEST_F(UrdfMalformed, MissingMesh) {
   expectError(write("missing_mesh", "<link name=\"a\"/><link name=\"b\">" + inertial() +
                                         "<collision><geometry><mesh filename=\"package://pkg/meshes/nothere.stl\"/></geometry></collision></link>" +
                                         joint("j1", "a", "b")),
               {"link 'b'", "nothere.stl"});
 }
 
-TEST_F(Malformed, NanValue) {
+TEST_F(UrdfMalformed, NanValue) {
   expectError(write("nan_origin", "<link name=\"a\"/><link name=\"b\">" + inertial() + "</link>" +
                                       joint("j1", "a", "b", "revolute", "nan 0 0")),
               {"j1"});
@@ -399,13 +399,13 @@ TEST_F(Malformed, NanValue) {
               {"forearm"});
 }
 
-TEST_F(Malformed, InertiaNotPositiveSemiDefinite) {
+TEST_F(UrdfMalformed, InertiaNotPositiveSemiDefinite) {
   expectError(write("bad_inertia", "<link name=\"a\"/><link name=\"b\">" + inertial("1", "-0.5") + "</link>" +
                                        joint("j1", "a", "b")),
               {"link 'b'", "positive semi-definite"});
 }
 
-TEST_F(Malformed, ZeroMassAtTheEndOfTheChain) {
+TEST_F(UrdfMalformed, ZeroMassAtTheEndOfTheChain) {
   expectError(write("massless", "<link name=\"a\"/><link name=\"b\">" + inertial() + "</link><link name=\"c\"/>" +
                                     joint("j1", "a", "b") + joint("j2", "b", "c")),
               {"joint 'j2'", "no mass"});

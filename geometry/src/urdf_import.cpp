@@ -44,6 +44,7 @@ namespace {
 constexpr double kParallel = 1e-9;  // |z_k x z_(k+1)| below this: parallel axes
 
 std::string fmtNum(double v) {
+  if (v == 0.0) return "0";  // no "-0"
   char buf[40];
   std::snprintf(buf, sizeof buf, "%.17g", v);
   return buf;
@@ -751,8 +752,13 @@ void putShapes(std::ostringstream& o, const std::vector<UrdfShapeSource>& shapes
       case ShapeType::Box: o << "type: box, size: " << vec(s.size); break;
       case ShapeType::Cylinder: o << "type: cylinder, radius: " << fmtNum(s.radius) << ", length: " << fmtNum(s.length); break;
       default: {
+        // Relative to the robot file when the mesh lies below its directory, else absolute.
         std::string file = fs::absolute(s.mesh_path).lexically_normal().string();
-        if (!output_dir.empty()) file = fs::absolute(s.mesh_path).lexically_relative(fs::absolute(output_dir)).string();
+        if (!output_dir.empty()) {
+          const std::string rel =
+              fs::absolute(s.mesh_path).lexically_normal().lexically_relative(fs::absolute(output_dir).lexically_normal()).string();
+          if (!rel.empty() && rel.rfind("..", 0) != 0) file = rel;
+        }
         o << "type: mesh, file: \"" << file << "\", scale: " << vec(s.scale) << ", allow_non_manifold: true";
       }
     }
