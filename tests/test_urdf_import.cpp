@@ -20,6 +20,7 @@
 #include <urdf_parser/urdf_parser.h>
 
 #include "coplan/dynamics/newton_euler.hpp"
+#include "coplan/geometry/collision.hpp"
 #include "coplan/geometry/kinematics.hpp"
 #include "coplan/geometry/robot_description.hpp"
 #include "coplan/geometry/robot_io.hpp"
@@ -315,6 +316,26 @@ TEST(UrdfImport, RobotFileRoundTripGivesTheSameModelAndGeometry) {
         }
       }
     }
+  }
+}
+
+TEST(UrdfImport, GeometryBuildsACollisionModelWithTheSrdfPairs) {
+  REQUIRE_SHARED();
+  for (const Robot& r : referenceRobots()) {
+    SCOPED_TRACE(r.urdf);
+    UrdfImportOptions o;
+    o.srdf_path = r.srdf;
+    const UrdfImport im = importUrdf(r.urdf, o);
+    CollisionScene scene;
+    scene.robots.push_back({"arm", im.model, im.geometry});
+    for (const auto& [a, b] : im.allowed_pairs) scene.allowed_pairs.emplace_back("arm/" + a, "arm/" + b);
+    const CollisionModel model(scene, r.urdf);  // spheres computed from the meshes here
+    EXPECT_EQ(model.elementCount(), im.model.dof() + 1);
+    for (const auto& [a, b] : im.allowed_pairs)
+      EXPECT_TRUE(model.isAllowed(model.findElement("arm/" + a), model.findElement("arm/" + b))) << a << " " << b;
+    for (int e = 1; e < model.elementCount(); ++e) EXPECT_FALSE(model.elementSpheres(e).empty()) << model.elementName(e);
+    CollisionWorkspace ws(model);
+    EXPECT_TRUE(isCollisionFree(model, ws, VecX::Zero(im.model.dof()).cwiseMax(im.model.lowerLimits()).cwiseMin(im.model.upperLimits())));
   }
 }
 
