@@ -264,43 +264,26 @@ VerificationReport verify(const CollisionModel& model, InverseDynamics* dynamics
   dist_req.stop_at_first = false;
   if (dist_req.level == CheckLevel::Spheres || dist_req.level == CheckLevel::Broadphase)
     dist_req.level = CheckLevel::Cascade;
-  // Continuous collision check (docs/planning.md, "Verification"). Checked states are grouped
-  // into stretches over which no point of the chord motion moves more than the clearance c;
-  // the state closing a stretch is checked with a margin μ = f (c/2 + δ) (f = 2 when bodies may
-  // move towards each other), δ = S h²/8 the largest distance of the actual motion from the
-  // chord motion between two checked states. Every point of a stretch is then within c/2 + δ of
-  // one of its two end states, so a stretch whose ends both keep the margin is free; a stretch
-  // with a "near" end is checked exactly, chord by chord, by conservative advancement with the
-  // margin f δ. The verdict is therefore exact up to δ (<= c/10) and the contact tolerance of
-  // conservative advancement (MotionRequest::min_clearance).
+  // Continuous collision check (docs/planning.md, "Verification"): every chord between two
+  // consecutive checked states is proven free by the certified motion check (per-body
+  // displacement bounds against per-pair clearance lower bounds, MotionResolution::Certified)
+  // with the margin f δ on top of the user's, δ = S h²/8 the largest distance of the actual
+  // motion from the chord motion between two checked states (f = 2 when bodies may move towards
+  // each other). Every point of the actual motion is within δ of the chord's, so the verdict is
+  // exact up to δ (<= clearance/10) and the contact tolerance MotionRequest::min_clearance.
   const bool moving_pairs = opt.collision.self || opt.collision.robot_robot || opt.collision.object;
   const double f_pairs = moving_pairs ? 2.0 : 1.0;
-  const double half_c = 0.5 * opt.clearance;
   const double delta = S * hc * hc / 8.0;
   rep.chord_deviation = delta;
-  // Verification must be exact: the conservative levels are promoted to the cascade, and the
-  // user's margin is kept on top of the stretch margin.
+  // Verification must be exact: the conservative levels are promoted to the cascade.
   if (state_req.level == CheckLevel::Spheres || state_req.level == CheckLevel::Broadphase)
     state_req.level = CheckLevel::Cascade;
-  CollisionRequest margin_req = state_req;
-  margin_req.margin = state_req.margin + f_pairs * (half_c + delta);
-  MotionRequest mreq;  // long chords: displacement-bound steps, each step state with the margin
-  mreq.resolution = MotionResolution::DisplacementBound;
-  mreq.max_displacement = opt.clearance;
-  mreq.collision = margin_req;
-  MotionRequest exact_req;  // exact refinement of the chord, kept δ away from contact
-  exact_req.resolution = MotionResolution::ConservativeAdvancement;
+  MotionRequest exact_req;  // certified check of the chord, kept f δ away from contact
+  exact_req.resolution = MotionResolution::Certified;
   exact_req.collision = state_req;
   exact_req.collision.margin = state_req.margin + f_pairs * delta;
   MotionResult mres;
-  constexpr std::size_t kMaxStretch = 256;  // samples buffered before a stretch is closed anyway
-  std::vector<VecX> stretch;                 // samples since the last checked state (first: it)
-  std::vector<double> stretch_t;
-  stretch.reserve(kMaxStretch + 1);
-  stretch_t.reserve(kMaxStretch + 1);
   bool collision_found = false;
-  bool last_near = false;
-  double stretch_displacement = 0.0;
   double next_distance_time = 0.0;
   double L_prev = 0.0, t_prev = 0.0;
   const double tol = 1.0 + opt.tolerance;
@@ -388,21 +371,14 @@ VerificationReport verify(const CollisionModel& model, InverseDynamics* dynamics
         violate(Verdict::Collision, -1, pairName(model, cres), ts, qs, 0.0, 0.0);
         return true;
       };
-      // True when qs keeps the margin; false when it is near (and then checks it exactly).
-      auto keepsMargin = [&](const VecX& qs, double ts) {
-        ++rep.collision_states;
-        if (!checkCollision(model, cws, qs, margin_req, cres)) return true;
-        collides(qs, ts);
-        return false;
-      };
-      // Exact check of the chord qa -> qb (times ta, tb) by conservative advancement.
+      // Certified check of the chord qa -> qb (times ta, tb).
       auto chordCollides = [&](const VecX& qa, double ta, const VecX& qb, double tb) {
         checkMotion(model, cws, qa, qb, exact_req, mres);
         rep.collision_states += mres.states_checked;
         if (mres.valid) return false;
         collision_found = true;
-        // Conservative advancement stops within min_clearance (+ the margin) of the contact;
-        // walk on from there in steps of min_clearance to report a configuration that does collide.
+        // The certified prefix ends at a checked state before the contact (within
+        // min_clearance + the margin of it, or earlier); walk on from there in steps of min_clearance to report a configuration that does collide.
         double f = mres.last_valid;
         std::string name =
             mres.states_checked > 0 ? pairName(model, mres.collision) : "motion check gave up (max_checks)";
@@ -417,48 +393,33 @@ VerificationReport verify(const CollisionModel& model, InverseDynamics* dynamics
           const int m = std::max(1, static_cast<int>(std::ceil(wres.displacement_bound / walk.max_displacement)));
           f += (1.0 - f) * static_cast<double>(wres.states_checked - 1) / m;
           name = pairName(model, wres.collision);
+          violate(Verdict::Collision, -1, name, ta + f * (tb - ta), VecX(qa + f * (qb - qa)), 0.0, 0.0);
+          return true;
         }
-        violate(Verdict::Collision, -1, name, ta + f * (tb - ta), VecX(qa + f * (qb - qa)), 0.0, 0.0);
+        // The chord only comes within the contact tolerance (plus the margin): the motion may
+        // touch a little later. Look ahead along the actual motion (steps of hc/20, at most 50
+        // check intervals) for the first colliding state and report it; if there is none, the
+        // near contact itself is the violation. Either way the verdict is the same; only the
+        // reported time and configuration differ, and they no longer depend on the check grid.
+        VecX qw(n), qdw(n), qddw(n);
+        for (int i = 1; i <= 1000; ++i) {
+          const double tw = tb + i * hc / 20.0;
+          if (tw > duration) break;
+          sampler(tw, qw, qdw, qddw);
+          ++rep.collision_states;
+          if (checkCollision(model, cws, qw, state_req, cres)) {
+            violate(Verdict::Collision, -1, pairName(model, cres), tw, qw, 0.0, 0.0);
+            return true;
+          }
+        }
+        violate(Verdict::Collision, -1, name + " (within the contact tolerance)", ta + f * (tb - ta),
+                VecX(qa + f * (qb - qa)), 0.0, 0.0);
         return true;
       };
-      // Closes the current stretch at its last sample.
-      auto closeStretch = [&]() {
-        const bool near = !keepsMargin(stretch.back(), stretch_t.back());
-        // Also when the end state itself collides: the first contact may lie earlier in the
-        // stretch, and the report keeps the earliest violation.
-        if (near || last_near)
-          for (std::size_t i = 1; i < stretch.size(); ++i)
-            if (chordCollides(stretch[i - 1], stretch_t[i - 1], stretch[i], stretch_t[i])) break;
-        last_near = near;
-        stretch.erase(stretch.begin(), stretch.end() - 1);
-        stretch_t.erase(stretch_t.begin(), stretch_t.end() - 1);
-        stretch_displacement = 0.0;
-      };
-      if (first) {
-        stretch.assign(1, q);
-        stretch_t.assign(1, t);
-        last_near = !keepsMargin(q, t);
-      } else {
-        const double d = model.displacementBound(q_prev, q);
-        if (d > half_c) {
-          // A long chord is a stretch of its own: close the open one at q_prev first.
-          if (stretch.size() > 1) closeStretch();
-          if (!collision_found) {
-            checkMotion(model, cws, q_prev, q, mreq, mres);
-            rep.collision_states += mres.states_checked;
-            const bool near = !mres.valid;
-            if (near || last_near) chordCollides(q_prev, t_prev, q, t);
-            last_near = near;
-            stretch.assign(1, q);
-            stretch_t.assign(1, t);
-          }
-        } else {
-          stretch.push_back(q);
-          stretch_t.push_back(t);
-          stretch_displacement += d;
-          if (stretch_displacement >= half_c || last || stretch.size() > kMaxStretch) closeStretch();
-        }
-      }
+      if (first)
+        collides(q, t);
+      else if (!collision_found)
+        chordCollides(q_prev, t_prev, q, t);
       if (opt.clearance_period > 0.0 && t >= next_distance_time) {
         next_distance_time += opt.clearance_period;
         ++rep.distance_queries;

@@ -104,10 +104,9 @@ struct VerifyOptions {
   /// Absolute resolution of the positions (rad or m) in the consistency test of q against q̇.
   double position_resolution = 1e-9;
   bool check_collision = true;
-  /// Continuous check: a state is checked whenever the displacement bound accumulated since
-  /// the last checked state reaches clearance/2, and a sample interval whose own bound exceeds
-  /// clearance/2 is checked with checkMotion (DisplacementBound, step `clearance`); so no point
-  /// moves more than `clearance` between two checked states (chordal bound per 1/rate interval).
+  /// Continuous check: every chord between consecutive checked states is certified free
+  /// (checkMotion, MotionResolution::Certified) with the margin f δ for the chord deviation δ;
+  /// the check grid is chosen fine enough that δ <= clearance / 10.
   double clearance = 0.01;       ///< m
   CollisionRequest collision;    ///< level and pair classes of each state check
   /// Exact distance query every `clearance_period` s (0: never): minimum clearance is over
