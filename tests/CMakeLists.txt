@@ -6,9 +6,13 @@ add_library(coplan_kdl_support STATIC support/kdl_chain.cpp)
 target_include_directories(coplan_kdl_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support ${orocos_kdl_INCLUDE_DIRS})
 target_link_libraries(coplan_kdl_support PUBLIC coplan::geometry ${orocos_kdl_LIBRARIES})
 
+# KDL is linked only into the dynamics/kinematics cross-check tests: KDL and OMPL export the
+# same Eigen template instantiations with incompatible layouts, and a binary that loads KDL
+# before OMPL crashes in OMPL's informed samplers (InformedRRTstar, BITstar, ...).
 function(coplan_test name)
   add_executable(${name} ${name}.cpp)
-  target_link_libraries(${name} PRIVATE coplan::dynamics coplan_kdl_support GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE coplan::dynamics GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
   target_compile_definitions(${name} PRIVATE COPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                              COPLAN_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
@@ -17,10 +21,12 @@ endfunction()
 include(GoogleTest)
 coplan_test(test_robot_io)
 coplan_test(test_kinematics)
+target_link_libraries(test_kinematics PRIVATE coplan_kdl_support)
 coplan_test(test_inverse_kinematics)
 coplan_test(test_newton_euler)
+target_link_libraries(test_newton_euler PRIVATE coplan_kdl_support)
 coplan_test(test_urdf_import)
-target_link_libraries(test_urdf_import PRIVATE urdfdom::urdfdom_model)  # the test's independent URDF path
+target_link_libraries(test_urdf_import PRIVATE coplan_kdl_support urdfdom::urdfdom_model)  # the test's independent URDF path
 if(TARGET coplan)
   target_compile_definitions(test_urdf_import PRIVATE COPLAN_EXE="$<TARGET_FILE:coplan>")
   add_dependencies(test_urdf_import coplan)

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <set>
 
+#include "time_scale.hpp"
 #include "coplan/geometry/collision.hpp"
 #include "coplan/geometry/kinematics.hpp"
 #include "coplan/geometry/robot_io.hpp"
@@ -59,7 +60,7 @@ PlanningRequest gapRequest(const std::string& planner, std::uint32_t seed, doubl
   r.goal = kGoal;
   r.planner = planner;
   r.seed = seed;
-  r.time_limit = time_limit;
+  r.time_limit = time_limit * test::timeScale();
   return r;
 }
 
@@ -291,7 +292,7 @@ TEST_P(BundledScene, PlannerSolvesOverSeeds) {
   PlanningRequest pr = req.planning;
   pr.planner = planner_name;
   pr.params.clear();
-  pr.time_limit = std::string(planner_name) == "PRM" ? 10.0 : 5.0;
+  pr.time_limit = (std::string(planner_name) == "PRM" ? 10.0 : 5.0) * test::timeScale();
   CollisionWorkspace ws(model);
   MotionRequest fine;
   fine.resolution = MotionResolution::DisplacementBound;

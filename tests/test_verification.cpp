@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "time_scale.hpp"
 #include "coplan/dynamics/newton_euler.hpp"
 #include "coplan/geometry/collision.hpp"
 #include "coplan/geometry/kinematics.hpp"
@@ -360,7 +361,7 @@ PlanRequest pipelineRequest(std::uint32_t seed) {
   r.planning.start = kQa;
   r.planning.goal = kQb;
   r.planning.seed = seed;
-  r.planning.time_limit = 2.0;
+  r.planning.time_limit = 2.0 * test::timeScale();
   return r;
 }
 
@@ -495,7 +496,7 @@ void latency(bool smooth, PathMode mode, const char* label) {
     req.planning.start = (VecX(4) << 0.15, 0, 0, 0).finished();
     req.planning.goal = (VecX(4) << M_PI - 0.15, 0, 0, 0).finished();
     req.planning.seed = seed;
-    req.planning.time_limit = 5.0;
+    req.planning.time_limit = 5.0 * test::timeScale();
     req.planning.smooth = smooth;
     req.path = mode;
     const PlanAndVerifyResult res = planAndVerify(model, req);
