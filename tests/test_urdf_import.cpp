@@ -301,6 +301,11 @@ TEST(UrdfImport, RobotFileRoundTripGivesTheSameModelAndGeometry) {
       EXPECT_LT((a.joints[j].inertial.com - b.joints[j].inertial.com).cwiseAbs().maxCoeff(), 1e-15);
       EXPECT_LT((a.joints[j].inertial.inertia_origin - b.joints[j].inertial.inertia_origin).cwiseAbs().maxCoeff(), 1e-15);
     }
+    // The SRDF's pairs travel as allowed_self_collisions, the robot's complete list.
+    EXPECT_TRUE(im.geometry.self_pairs_listed);
+    EXPECT_FALSE(im.allowed_pairs.empty());
+    EXPECT_TRUE(back.geometry.self_pairs_listed);
+    EXPECT_EQ(back.geometry.allowed_pairs, im.allowed_pairs);
     ASSERT_EQ(back.geometry.bodies.size(), im.geometry.bodies.size());
     for (std::size_t k = 0; k < im.geometry.bodies.size(); ++k) {
       EXPECT_EQ(back.geometry.bodies[k].name, im.geometry.bodies[k].name);
@@ -335,7 +340,15 @@ TEST(UrdfImport, GeometryBuildsACollisionModelWithTheSrdfPairs) {
       EXPECT_TRUE(model.isAllowed(model.findElement("arm/" + a), model.findElement("arm/" + b))) << a << " " << b;
     for (int e = 1; e < model.elementCount(); ++e) EXPECT_FALSE(model.elementSpheres(e).empty()) << model.elementName(e);
     CollisionWorkspace ws(model);
-    EXPECT_TRUE(isCollisionFree(model, ws, VecX::Zero(im.model.dof()).cwiseMax(im.model.lowerLimits()).cwiseMin(im.model.upperLimits())));
+    // With the SRDF's list as the complete list of allowed pairs, the Panda's zero
+    // configuration is really in collision (the hand meets link5 with the wrist folded); its
+    // "ready" pose (the MotionBenchMaker start state) is free, and so is the UR5's zero.
+    VecX q = VecX::Zero(im.model.dof()).cwiseMax(im.model.lowerLimits()).cwiseMin(im.model.upperLimits());
+    if (im.model.dof() == 7) {
+      q << 0, -0.785, 0, -2.356, 0, 1.571, 0.785;
+      EXPECT_FALSE(isCollisionFree(model, ws, VecX::Zero(7)));
+    }
+    EXPECT_TRUE(isCollisionFree(model, ws, q));
   }
 }
 

@@ -693,6 +693,9 @@ struct Importer {
         std::pair<std::string, std::string> p{anchor[ba], anchor[bb]};
         if (seen.insert(p).second) out.allowed_pairs.push_back(p);
       }
+      // The SRDF's list is the robot's complete list of allowed self pairs (as in MoveIt).
+      out.geometry.allowed_pairs = out.allowed_pairs;
+      out.geometry.self_pairs_listed = true;
     }
   }
 
@@ -808,11 +811,14 @@ std::string urdfImportYaml(const UrdfImport& im, const std::string& output_dir) 
     o << "# Warnings of the import:\n";
     for (const auto& w : im.warnings) o << "#   " << w << "\n";
   }
-  if (!im.allowed_pairs.empty()) {
-    o << "# SRDF disable_collisions pairs (bodies):\n";
-    for (const auto& [a, b] : im.allowed_pairs) o << "#   [" << a << ", " << b << "]\n";
-  }
   o << "name: \"" << m.name << "\"\n";
+  if (im.geometry.self_pairs_listed) {
+    o << "# The SRDF's disable_collisions pairs on coplan's bodies (pairs inside one body dropped):\n";
+    o << "allowed_self_collisions:";
+    if (im.allowed_pairs.empty()) o << " []";
+    o << "\n";
+    for (const auto& [a, b] : im.allowed_pairs) o << "  - [\"" << a << "\", \"" << b << "\"]\n";
+  }
   o << "description: \"" << m.description << "\"\n";
   o << "base:\n";
   putPose(o, "  ", m.T_world_base);
