@@ -122,6 +122,7 @@ class Parser : public detail::YamlReader {
 
     RobotModel model;
     model.name = requiredString(root, "name");
+    checkName(root["name"], "name", model.name);
     if (const YAML::Node n = root["description"]) model.description = string(n, "description");
 
     if (const YAML::Node n = root["convention"]) {
@@ -335,7 +336,7 @@ class Parser : public detail::YamlReader {
     j.name = "j" + std::to_string(index);
     if (const YAML::Node name = n["name"]) {
       j.name = string(name, "name");
-      if (j.name.empty()) fail(name, "name", "must not be empty");
+      checkName(name, "name", j.name);
     }
     element_ = "joint '" + j.name + "' (" + std::to_string(index) + ")";
     if (classic_)
@@ -453,8 +454,7 @@ class Parser : public detail::YamlReader {
     checkKeys(n, field, {"name", "shapes", "spheres"});
     if (const YAML::Node name = n["name"]) {
       out.name = string(name, field + ".name");
-      if (out.name.empty() || out.name.find('/') != std::string::npos)
-        fail(name, field + ".name", "must be a non-empty name without '/'");
+      checkName(name, field + ".name", out.name);
     }
     std::ostringstream where;
     where << source_;

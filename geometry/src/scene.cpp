@@ -34,6 +34,8 @@ std::string emit(const YAML::Node& n) {
   return e.c_str();
 }
 
+constexpr double kMaxCoordinate = 1e3;  // m, |x|, |y|, |z| of every position in a scene file
+
 bool isRotation(const Mat3& R) {
   return R.allFinite() && (R * R.transpose() - Mat3::Identity()).cwiseAbs().maxCoeff() < 1e-6 && R.determinant() > 0.0;
 }
@@ -67,7 +69,10 @@ class SceneParser : public detail::YamlReader {
         const YAML::Node p = ac[i];
         const std::string f = "allowed_collisions[" + std::to_string(i) + "]";
         if (!p.IsSequence() || p.size() != 2) fail(p, f, "expected a pair [name, name]");
-        s.collision.allowed_pairs.emplace_back(string(p[0], f), string(p[1], f));
+        const std::string a = string(p[0], f), b = string(p[1], f);
+        checkName(p[0], f, a, true);  // "robot/body" or an obstacle or the object
+        checkName(p[1], f, b, true);
+        s.collision.allowed_pairs.emplace_back(a, b);
       }
     }
     if (const YAML::Node n = root["allow_touching_at_zero"]) s.collision.allow_touching_at_zero = boolean(n, "allow_touching_at_zero");
@@ -117,6 +122,7 @@ class SceneParser : public detail::YamlReader {
       p.T_object_grasp = s.collision.object->T_object_grasp;
       s.task.payload = p;
     }
+    s.warnings = warnings_;
     return s;
   }
 
@@ -157,7 +163,13 @@ class SceneParser : public detail::YamlReader {
     if (!n.IsMap()) fail(n, field, std::string("expected a pose {xyz: [x, y, z], rpy: [r, p, y]}, got ") + typeName(n));
     if (extra.size() == 0) checkKeys(n, field, {"xyz", "rpy", "rotation"});
     Pose T = Pose::Identity();
-    if (const YAML::Node p = n["xyz"]) T.translation() = vec3(p, field + ".xyz");
+    if (const YAML::Node p = n["xyz"]) {
+      T.translation() = vec3(p, field + ".xyz");
+      for (int i = 0; i < 3; ++i)  // keeps IK, planning bounds and distances finite and meaningful
+        if (std::abs(T.translation()[i]) > kMaxCoordinate)
+          fail(p[i], field + ".xyz[" + std::to_string(i) + "]",
+               "must lie within 1000 m of the world origin (|value| <= 1000 m), got " + fmt(T.translation()[i]));
+    }
     const YAML::Node rot = n["rotation"], rpy = n["rpy"];
     if (rot && rpy) fail(rpy, field, "give either rotation or rpy, not both");
     if (rpy) {
@@ -174,11 +186,19 @@ class SceneParser : public detail::YamlReader {
     return T;
   }
 
+  // The element's `name` (docs/scene-format.md §Names), or `fallback` when there is none (also
+  // checked: a robot instance without a name takes its `robot:` value).
   std::string name(const YAML::Node& map, const std::string& fallback) const {
     const YAML::Node n = map["name"];
-    if (!n) return fallback;
+    if (!n) {
+      const std::string problem = detail::nameProblem(fallback);
+      if (!problem.empty())
+        fail(map, "name", "missing, and the default name '" + detail::displayText(fallback) + "' " + problem +
+                              "; give a name");
+      return fallback;
+    }
     const std::string s = string(n, "name");
-    if (s.empty() || s.find('/') != std::string::npos) fail(n, "name", "must be a non-empty name without '/'");
+    checkName(n, "name", s);
     return s;
   }
 
@@ -224,6 +244,10 @@ class SceneParser : public detail::YamlReader {
     } catch (const ModelError& e) {
       fail(n["robot"], "robot", e.what());
     }
+    if (!d.geometry_from_file)
+      warnings_.push_back("robot '" + r.name + "' (" + which +
+                          "): the robot file has no geometry: keys; its collision bodies are rods of 5 % of each "
+                          "link's length (docs/robot-format.md)");
     r.model = std::move(d.model);
     r.geometry = std::move(d.geometry);
     if (const YAML::Node b = n["base"]) r.model.T_world_base = pose(b, "base");
@@ -231,6 +255,7 @@ class SceneParser : public detail::YamlReader {
       if (!lim.IsMap()) fail(lim, "limits", "expected a map {joint name: {q_min: .., q_max: ..}}");
       for (auto it = lim.begin(); it != lim.end(); ++it) {
         const std::string jn = string(it->first, "limits");
+        checkName(it->first, "limits", jn);
         auto jt = std::find_if(r.model.joints.begin(), r.model.joints.end(), [&](const Joint& j) { return j.name == jn; });
         if (jt == r.model.joints.end()) fail(it->first, "limits", "unknown joint '" + jn + "'");
         const std::string f = "limits." + jn;
@@ -299,6 +324,7 @@ class SceneParser : public detail::YamlReader {
         if (!g[i].IsMap()) fail(g[i], f, "expected a map {name, xyz, rpy}");
         checkKeys(g[i], f, {"name", "xyz", "rpy", "rotation"});
         const std::string gname = g[i]["name"] ? string(g[i]["name"], f + ".name") : "grasp" + std::to_string(i);
+        checkName(g[i]["name"] ? g[i]["name"] : g[i], f + ".name", gname);
         Pose T = pose(g[i], f, {"name"});
         o.grasps.emplace_back(gname, T);
       }
@@ -314,7 +340,11 @@ class SceneParser : public detail::YamlReader {
           if (!c[i]["robot"]) fail(c[i], f + ".robot", "missing required key");
           ObjectCarrier k;
           k.robot = string(c[i]["robot"], f + ".robot");
-          if (c[i]["grasp"]) k.grasp = string(c[i]["grasp"], f + ".grasp");
+          checkName(c[i]["robot"], f + ".robot", k.robot);
+          if (c[i]["grasp"]) {
+            k.grasp = string(c[i]["grasp"], f + ".grasp");
+            checkName(c[i]["grasp"], f + ".grasp", k.grasp);
+          }
           else if (!o.grasps.empty()) k.grasp = o.grasps.front().first;
           if (const YAML::Node t = c[i]["type"]) {
             const std::string ts = string(t, f + ".type");
@@ -327,9 +357,13 @@ class SceneParser : public detail::YamlReader {
         o.grasp = o.carriers.front().grasp;
       } else {
         o.carried_by = string(c, "carried_by");
+        checkName(c, "carried_by", o.carried_by);
       }
     }
-    if (const YAML::Node c = n["grasp"]) o.grasp = string(c, "grasp");
+    if (const YAML::Node c = n["grasp"]) {
+      o.grasp = string(c, "grasp");
+      checkName(c, "grasp", o.grasp);
+    }
     if (!o.carried_by.empty() && o.grasp.empty()) {
       if (o.grasps.empty()) fail(n, "grasps", "a carried object needs at least one grasp");
       o.grasp = o.grasps.front().first;
@@ -348,6 +382,7 @@ class SceneParser : public detail::YamlReader {
     checkKeys(n, "", {"start", "goal", "planner", "time_law", "object"});
     auto robotTask = [&](const YAML::Node& key, const std::string& field) -> RobotTask& {
       const std::string r = string(key, field);
+      checkName(key, field, r);
       for (RobotTask& t : s.task.robots)
         if (t.robot == r) return t;
       fail(key, field, "unknown robot instance '" + r + "'");
@@ -382,7 +417,8 @@ class SceneParser : public detail::YamlReader {
       if (p["time_limit"]) ps.time_limit = positive(p["time_limit"], "planner.time_limit");
       if (const YAML::Node sd = p["seed"]) {
         const double v = number(sd, "planner.seed");
-        if (v < 0 || v != std::floor(v) || v > 9.0e15) fail(sd, "planner.seed", "expected a non-negative integer");
+        if (v < 0 || v != std::floor(v) || v > 4294967295.0)
+          fail(sd, "planner.seed", "expected an integer in 0 .. 4294967295, got " + sd.Scalar());
         ps.seed = static_cast<std::uint64_t>(v);
       }
       if (p["simplify"]) ps.simplify = boolean(p["simplify"], "planner.simplify");
@@ -420,6 +456,7 @@ class SceneParser : public detail::YamlReader {
   }
 
   std::string base_dir_;
+  std::vector<std::string> warnings_;
 };
 
 void checkPose(const Pose& T, const std::string& where) {

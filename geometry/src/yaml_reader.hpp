@@ -79,6 +79,51 @@ inline YAML::Node loadYaml(const std::string& text, const std::string& source) {
   }
 }
 
+/// Limits of the names read from robot and scene files (robot instances, robot `name`, joints,
+/// bodies, obstacles, the object, grasps): they become CSV column names, JSON keys and plot
+/// labels, so only [A-Za-z0-9_.-] (and '/' where the format composes "robot/body"), not
+/// starting with '-', 1 to kMaxNameLength characters (docs/scene-format.md §Names).
+constexpr std::size_t kMaxNameLength = 64;
+
+/// The text of an untrusted string for an error message: printable ASCII kept, every other
+/// byte as \xNN, at most 80 bytes shown, so a message stays one line.
+inline std::string displayText(const std::string& s) {
+  std::string out;
+  static const char* hex = "0123456789abcdef";
+  for (std::size_t i = 0; i < s.size() && i < 80; ++i) {
+    const unsigned char c = static_cast<unsigned char>(s[i]);
+    if (c >= 0x20 && c < 0x7f && c != '\\') {
+      out += static_cast<char>(c);
+    } else {
+      out += "\\x";
+      out += hex[c >> 4];
+      out += hex[c & 15];
+    }
+  }
+  if (s.size() > 80) out += "...";
+  return out;
+}
+
+/// "" when `s` is a valid name, else what is wrong with it.
+inline std::string nameProblem(const std::string& s, bool allow_slash = false) {
+  if (s.empty()) return "must not be empty";
+  if (s.size() > kMaxNameLength)
+    return "is " + std::to_string(s.size()) + " characters long (at most " + std::to_string(kMaxNameLength) + ")";
+  if (s[0] == '-') return "must not start with '-'";
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const unsigned char c = static_cast<unsigned char>(s[i]);
+    const bool ok = (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_' ||
+                    c == '.' || c == '-' || (allow_slash && c == '/');
+    if (!ok) {
+      std::string what = c >= 0x80 ? "non-ASCII byte" : c < 0x20 || c == 0x7f ? "control character" : "character";
+      std::string shown = c >= 0x20 && c < 0x7f ? std::string("'") + static_cast<char>(c) + "'" : displayText(std::string(1, s[i]));
+      return "contains the " + what + " " + shown + " at position " + std::to_string(i + 1) +
+             " (names may contain only A-Z a-z 0-9 _ . -" + (allow_slash ? " /" : "") + ")";
+    }
+  }
+  return "";
+}
+
 /// Base of the file parsers: `source_` names the file, `element_` the element being read
 /// ("joint 'j2' (2)", "obstacle 'shelf'"), empty at the top level.
 class YamlReader {
@@ -116,6 +161,12 @@ class YamlReader {
   std::string string(const YAML::Node& n, const std::string& field) const {
     if (!n.IsScalar()) fail(n, field, std::string("expected a string, got ") + typeName(n));
     return n.Scalar();
+  }
+
+  /// `value` (read from node `at`) must be a valid name (nameProblem); fails naming the field.
+  void checkName(const YAML::Node& at, const std::string& field, const std::string& value, bool allow_slash = false) const {
+    const std::string problem = nameProblem(value, allow_slash);
+    if (!problem.empty()) fail(at, field, "name '" + displayText(value) + "' " + problem);
   }
 
  protected:

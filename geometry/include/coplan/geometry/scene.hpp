@@ -103,6 +103,10 @@ struct Scene {
   CollisionScene collision;
   std::optional<SceneObject> object;
   Task task;
+  /// Defaults the scene relies on that its author may not expect (a robot file without
+  /// `geometry:` gets rodGeometry's 5 % rods), one sentence each; plan-and-verify prints them
+  /// on stderr and records them in report.json.
+  std::vector<std::string> warnings;
 
   /// Stacked start configuration [q_robot0; q_robot1; ...] (robots without start: zeros).
   VecX start() const;
