@@ -11,6 +11,7 @@
 #include <string>
 
 #include "commands.hpp"
+#include "parse.hpp"
 
 #ifndef COPLAN_VERSION
 #define COPLAN_VERSION "unknown"
@@ -19,6 +20,29 @@
 namespace {
 
 using namespace coplan::cli;
+
+// A finite number > 0 (CLI11's PositiveNumber would print its range as a 300-digit number).
+CLI::Validator positiveFinite(const std::string& unit) {
+  return CLI::Validator(
+      [unit](std::string& s) -> std::string {
+        double v = 0.0;
+        if (!parseFiniteDouble(s, v) || !(v > 0.0)) return "must be a finite number > 0 (" + unit + "), got '" + s + "'";
+        return "";
+      },
+      "> 0");
+}
+
+// An integer in 0 .. 2^32 - 1 (OMPL's and coplan's seeds are 32-bit).
+CLI::Validator seed32() {
+  return CLI::Validator(
+      [](std::string& s) -> std::string {
+        const std::string t = trim(s);
+        bool digits = !t.empty() && t.size() <= 10 && t.find_first_not_of("0123456789") == std::string::npos;
+        if (!digits || std::stoull(t) > 4294967295ull) return "must be an integer in 0 .. 4294967295, got '" + s + "'";
+        return "";
+      },
+      "0..4294967295");
+}
 
 int run(int argc, char** argv) {
   CLI::App app{"coplan: robot-arm kinematics, inverse kinematics and Newton-Euler joint torques.\n"
@@ -124,13 +148,15 @@ int run(int argc, char** argv) {
   pv->add_option("--time-law", pv_args.time_law,
                  "linear, cubic, quintic, bang-bang, trapezoid or actuator (default: the scene's)")
       ->type_name("NAME");
-  auto* pv_seed_opt = pv->add_option("--seed", pv_seed, "Planner and IK seed (default: the scene's)")->type_name("N");
+  auto* pv_seed_opt = pv->add_option("--seed", pv_seed, "Planner and IK seed, 0 .. 4294967295 (default: the scene's)")
+                          ->type_name("N")
+                          ->check(seed32());
   auto* pv_tl_opt = pv->add_option("--time-limit", pv_time_limit, "Planning time limit, s (default: the scene's)")
                         ->type_name("S")
-                        ->check(CLI::PositiveNumber);
+                        ->check(positiveFinite("s"));
   auto* pv_rate_opt = pv->add_option("--sample-rate", pv_rate, "Output sample rate of the verification, Hz, 1 .. 100000 (default: the scene's)")
                           ->type_name("HZ")
-                          ->check(CLI::PositiveNumber);
+                          ->check(positiveFinite("Hz"));
   pv->add_flag("--no-simplify", pv_args.no_simplify, "Keep the planner's raw path");
   pv->add_flag("--no-retime", pv_args.no_retime, "Do not slow a failing trajectory down");
   pv->add_option("--out", pv_args.out, "Output directory (default coplan-out)")->type_name("DIR");
@@ -150,7 +176,7 @@ int run(int argc, char** argv) {
   verify->add_option("TRAJ", verify_args.trajectory, "Trajectory CSV")->required()->type_name("FILE");
   auto* verify_rate_opt = verify->add_option("--sample-rate", verify_rate, "Output sample rate, Hz, 1 .. 100000 (default: the scene's)")
                               ->type_name("HZ")
-                              ->check(CLI::PositiveNumber);
+                              ->check(positiveFinite("Hz"));
   verify->add_option("--out", verify_args.out, "Write report.json and torques.csv into DIR")->type_name("DIR");
 
   std::function<int()> import_run, bench_run, planners_run;

@@ -32,16 +32,58 @@ nlohmann::ordered_json violationJson(const CollisionModel& model, const planner:
 /// Peak torque ratio over joints and the "robot/jK" name of that joint ("" when no joints).
 std::pair<double, std::string> peakTorque(const CollisionModel& model, const planner::VerificationReport& r);
 
-/// Writes the named files into `dir` with nothing partial left behind: when `dir` does not
-/// exist, everything goes into a fresh `dir.tmp-XXXXXX` (mkdtemp) renamed to `dir` at the
-/// end; when it exists, each file is written to a temporary file inside it and renamed over
-/// the old one (each file atomic, the set not). Throws UsageError on failure.
-void writeOutputDir(const std::string& dir, const std::vector<std::pair<std::string, std::string>>& files);
+/// An output directory written all or nothing (docs/cli.md §Output directory). The constructor
+/// checks `dir` before any work is done: missing parents are created; an existing `dir` must be
+/// a directory (not a symbolic link) holding only files coplan writes, since it is replaced as
+/// a whole. Everything is written into a fresh temporary `.coplan-XXXXXX` beside `dir`
+/// (mkdtemp; short, so a `dir` name of up to NAME_MAX characters works); commit() swaps it in
+/// (renameat2 RENAME_EXCHANGE, or two renames with the signals blocked) and removes the old
+/// directory. Until then the old `dir` is untouched. The temporary is removed by the
+/// destructor when not committed, and by a SIGINT/SIGTERM/SIGHUP handler (async-signal-safe)
+/// that then re-raises the signal. Throws UsageError naming `dir` on failure.
+class OutputDir {
+ public:
+  explicit OutputDir(const std::string& dir);
+  ~OutputDir();
+  OutputDir(const OutputDir&) = delete;
+  OutputDir& operator=(const OutputDir&) = delete;
+
+  const std::string& target() const { return dir_; }
+  const std::string& temporary() const { return tmp_; }
+  /// Writes `name` (a plain file name) into the temporary directory.
+  void write(const std::string& name, const std::string& content);
+  /// Renders the figures into the temporary directory (plotOutputs).
+  bool plot(const CollisionModel& model, const planner::Samples& s);
+  void commit();
+
+ private:
+  void discard() noexcept;
+  std::string dir_, tmp_;
+  bool committed_ = false;
+};
+
+/// The files coplan writes into an output directory; an existing directory holding anything
+/// else is not replaced.
+const std::vector<std::string>& outputFileNames();
+
+/// A gnuplot single-quoted string literal: no backquote, macro or backslash processing happens
+/// inside one; a quote is doubled, and control characters, backquotes and non-ASCII bytes
+/// become '?' so the literal stays on its line.
+std::string gnuplotString(const std::string& s);
 
 /// Renders positions.png, velocities.png, accelerations.png, torques.png (with ±limit lines)
 /// and grasp_path.png (grasp-point world x, y, z of every robot by forward kinematics) into
-/// `dir` (which holds trajectory.csv and torques.csv) with gnuplot. When gnuplot is not on
-/// PATH, or fails, warns on stderr and returns false.
+/// `dir` (which holds trajectory.csv and torques.csv) with gnuplot, run without a shell
+/// (fork, execv of gnuplot found on PATH, working directory `dir`, the script plots.gp with
+/// relative file names). When gnuplot is not on PATH, or fails, warns on stderr and returns
+/// false.
 bool plotOutputs(const std::string& dir, const CollisionModel& model, const planner::Samples& s);
+
+/// `j` with every string (keys too) made valid UTF-8: bytes of invalid sequences become '?'.
+nlohmann::ordered_json utf8Clean(const nlohmann::ordered_json& j);
+
+/// The first non-finite value in the samples ("trajectory.csv column ROBOT.qd2 at t = ..."), or
+/// "" when all are finite. Outputs are checked before anything is written.
+std::string firstNonFinite(const CollisionModel& model, const planner::Samples& s);
 
 }  // namespace coplan::cli

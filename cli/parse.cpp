@@ -57,6 +57,8 @@ VecX parseNumberList(const std::string& text, const std::string& what, int expec
     if (!parseFiniteDouble(fields[i], v[static_cast<Eigen::Index>(i)])) {
       throw UsageError(what + ": value " + std::to_string(i + 1) + ": not a finite number: '" + fields[i] + "'");
     }
+    if (!(std::abs(v[static_cast<Eigen::Index>(i)]) <= 1e9))  // beyond any joint value, position or gravity
+      throw UsageError(what + ": value " + std::to_string(i + 1) + ": " + fields[i] + " out of range (|value| <= 1e9)");
   }
   return v;
 }
@@ -88,6 +90,7 @@ std::string statesHeader(int n) {
 }
 
 StatesTable readStatesCsv(const std::string& path, int n) {
+  constexpr double kMaxStateMagnitude = 1e9;  // keeps q̇², products in Newton-Euler finite
   std::ifstream in(path, std::ios::binary);
   if (!in) throw UsageError(path + ": cannot open states file: " + std::strerror(errno));
   std::stringstream buf;
@@ -157,6 +160,9 @@ StatesTable readStatesCsv(const std::string& path, int n) {
                          (numeric_but_not_finite ? "not a finite number: '" : "not a number: '") + fields[c] +
                          "'");
       }
+      if (!(std::abs(v) <= kMaxStateMagnitude))
+        throw UsageError(where + std::to_string(i + 1) + ":" + std::to_string(c + 1) + ": field '" + expected_names[c] +
+                         "': value " + fields[c] + " out of range (|value| <= 1e9)");
       row[c] = v;
     }
     t.q.push_back(row.segment(0, n));

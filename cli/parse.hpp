@@ -26,7 +26,7 @@ std::vector<std::string> splitCommas(const std::string& s);
 /// finite number. Rejects "nan", "inf", "1.5x", "".
 bool parseFiniteDouble(const std::string& text, double& value);
 
-/// A comma-separated list of finite numbers, e.g. "--gravity 0,0,-9.81". `what` names the
+/// A comma-separated list of finite numbers of magnitude <= 1e9, e.g. "--gravity 0,0,-9.81". `what` names the
 /// option in the error message. expected < 0 accepts any count >= 1.
 VecX parseNumberList(const std::string& text, const std::string& what, int expected = -1);
 

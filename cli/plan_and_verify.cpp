@@ -15,6 +15,7 @@
 #include "coplan/geometry/scene.hpp"
 #include "coplan/planner/carried_load.hpp"
 #include "coplan/planner/cooperative.hpp"
+#include "coplan/planner/ompl_planning.hpp"
 #include "coplan/planner/pipeline.hpp"
 #include "coplan/planner/scene_request.hpp"
 #include "format.hpp"
@@ -32,21 +33,76 @@ namespace {
 /// CooperativeRequest name these fields alike).
 template <class Planning>
 void applyPlannerFlags(const PlanAndVerifyArgs& args, Planning& p) {
-  if (!args.planner.empty()) p.planner = args.planner;
+  if (!args.planner.empty() && args.planner != p.planner) {
+    p.planner = args.planner;
+    // The scene's parameters were written for its own planner: drop those this one lacks.
+    std::vector<std::string> known;
+    bool listed = true;
+    try {
+      known = plannerParameterNames(p.planner);
+    } catch (const std::exception&) {
+      listed = false;  // an unknown planner: validate() reports it with the valid names
+    }
+    if (listed) {
+      std::string dropped;
+      for (auto it = p.params.begin(); it != p.params.end();) {
+        if (std::find(known.begin(), known.end(), it->first) == known.end()) {
+          dropped += (dropped.empty() ? "'" : ", '") + it->first + "'";
+          it = p.params.erase(it);
+        } else {
+          ++it;
+        }
+      }
+      if (!dropped.empty())
+        std::cerr << "coplan: warning: the scene's planner parameter(s) " << dropped << " do not apply to "
+                  << p.planner << "; ignored (coplan planners lists each planner's parameters)\n";
+    }
+  }
   for (const std::string& kv : args.params) {
     const auto eq = kv.find('=');
     if (eq == std::string::npos || eq == 0) throw UsageError("--param '" + kv + "': expected NAME=VALUE");
-    p.params[trim(kv.substr(0, eq))] = trim(kv.substr(eq + 1));
+    const std::string name = trim(kv.substr(0, eq));
+    try {
+      const std::vector<std::string> known = plannerParameterNames(p.planner);
+      if (std::find(known.begin(), known.end(), name) == known.end()) {
+        std::string list;
+        for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
+        throw UsageError("--param " + kv + ": planner '" + p.planner + "' has no parameter '" + name +
+                         "' (its parameters: " + (list.empty() ? "none" : list) + ")");
+      }
+    } catch (const UsageError&) {
+      throw;
+    } catch (const std::exception&) {
+      // an unknown planner: validate() reports it with the valid names
+    }
+    p.params[name] = trim(kv.substr(eq + 1));
   }
   if (args.seed) p.seed = static_cast<std::uint32_t>(*args.seed);
   if (args.time_limit) p.time_limit = *args.time_limit;
   if (args.no_simplify) p.simplify = false;
 }
 
+// OMPL throws a bare "Failed converting string to real number" for a bad parameter value:
+// name the planner's parameters with it.
+std::string paramContext(const std::string& planner, const std::map<std::string, std::string>& params) {
+  if (params.empty()) return "planner '" + planner + "': ";
+  std::string list;
+  for (const auto& [k, v] : params) list += (list.empty() ? "" : ", ") + k + "=" + v;
+  return "planner '" + planner + "': parameter" + (params.size() > 1 ? "s " : " ") + list + ": ";
+}
+
 // Where a bad sample rate came from, for its error message ("" for other errors).
 std::string rateContext(const PlanAndVerifyArgs& args, const Scene& scene, const std::string& what) {
   if (what.find("sample_rate") == std::string::npos) return "";
   return args.sample_rate ? "--sample-rate: " : scene.source + ": task.time_law.sample_rate: ";
+}
+
+// Outputs are never written with a NaN or infinity in them.
+void checkFinite(const CollisionModel& model, const Samples& s) {
+  const std::string bad = firstNonFinite(model, s);
+  if (!bad.empty())
+    throw UsageError("internal error: a non-finite value was computed (" + bad +
+                     "); nothing written (the input's magnitudes may be beyond what the computation can represent)");
 }
 
 std::string summaryLine(const std::string& key, const std::string& value) { return "  " + key + ": " + value + "\n"; }
@@ -90,6 +146,8 @@ int runCooperative(const PlanAndVerifyArgs& args, const Scene& scene, const Coll
     throw UsageError(rateContext(args, scene, e.what()) + e.what());
   }
   const std::vector<ObjectCarrier>& carriers = scene.object->carriers;  // same order as req.carriers
+  OutputDir out(args.out.empty() ? "coplan-out" : args.out);  // checked (and parents made) before planning
+  const std::string& dir = out.target();
 
   std::cerr << "coplan: cooperative planning of '" << scene.object->name << "' (" << carriers.size()
             << " carriers) with " << req.planner << " (time limit " << formatShort(req.time_limit) << " s, seed "
@@ -100,6 +158,8 @@ int runCooperative(const PlanAndVerifyArgs& args, const Scene& scene, const Coll
     res = planCooperative(model, req);
   } catch (const std::invalid_argument& e) {
     throw UsageError(e.what());  // unknown planner parameter, bad value
+  } catch (const std::runtime_error& e) {
+    throw UsageError(paramContext(req.planner, req.params) + e.what());  // OMPL's conversion errors
   }
   const int code = exitCode(res.status);
 
@@ -117,7 +177,22 @@ int runCooperative(const PlanAndVerifyArgs& args, const Scene& scene, const Coll
     return code;
   }
   if (res.status == PipelineStatus::NoPath || !res.motion) {
-    text += summaryLine("reason", res.message);  // no output files (exit 3)
+    text += summaryLine("reason", res.message);  // exit 3: report.json only
+    ordered_json j;
+    j["status"] = toString(res.status);
+    j["exit_code"] = code;
+    j["scene"] = scene.source;
+    j["cooperative"] = true;
+    j["object"] = scene.object->name;
+    j["planner"] = req.planner;
+    j["seed"] = req.seed;
+    j["time_limit"] = req.time_limit;
+    j["times"] = {{"ik", res.times.ik}, {"plan", res.times.plan}, {"total", res.times.total}};
+    j["verdict"] = nullptr;
+    j["message"] = res.message;
+    out.write("report.json", prettyJson(utf8Clean(j)));
+    out.commit();
+    text += summaryLine("output", dir + "/ (report.json)");
     writeStdout(text);
     return code;
   }
@@ -150,6 +225,7 @@ int runCooperative(const PlanAndVerifyArgs& args, const Scene& scene, const Coll
   j["scene"] = scene.source;
   j["cooperative"] = true;
   j["object"] = scene.object->name;
+  j["warnings"] = scene.warnings;
   j["carriers"] = jc;
   j["object_space"] = toString(res.space);
   j["load_distribution"] = "minimum-norm";
@@ -191,13 +267,17 @@ int runCooperative(const PlanAndVerifyArgs& args, const Scene& scene, const Coll
   for (const ObjectCarrier& c : carriers)
     for (const char* a : {"fx", "fy", "fz", "mx", "my", "mz"}) wrench_names.push_back(c.robot + "." + a);
 
-  const std::string dir = args.out.empty() ? "coplan-out" : args.out;
+  checkFinite(model, res.report.samples);
+  if (!pose.allFinite() || !res.grasp_wrench.allFinite())
+    throw UsageError("internal error: a non-finite object pose or grasp wrench was computed; nothing written");
   std::cerr << "coplan: writing " << t.size() << " samples to " << dir << "/\n";
-  writeOutputDir(dir, {{"trajectory.csv", trajectoryCsv(model, res.report.samples)},
-                       {"torques.csv", torquesCsv(model, res.report.samples, wrench_names, &res.grasp_wrench)},
-                       {"object.csv", seriesCsv(t, {"x", "y", "z", "qw", "qx", "qy", "qz"}, pose)},
-                       {"report.json", prettyJson(j)}});
-  if (args.plot && plotOutputs(dir, model, res.report.samples)) text += summaryLine("figures", dir + "/*.png");
+  out.write("trajectory.csv", trajectoryCsv(model, res.report.samples));
+  out.write("torques.csv", torquesCsv(model, res.report.samples, wrench_names, &res.grasp_wrench));
+  out.write("object.csv", seriesCsv(t, {"x", "y", "z", "qw", "qx", "qy", "qz"}, pose));
+  out.write("report.json", prettyJson(utf8Clean(j)));
+  const bool plotted = args.plot && out.plot(model, res.report.samples);
+  out.commit();
+  if (plotted) text += summaryLine("figures", dir + "/*.png");
   text += summaryLine("output", dir + "/ (trajectory.csv, torques.csv, object.csv, report.json)");
   writeStdout(text);
   return code;
@@ -208,6 +288,7 @@ int runCooperative(const PlanAndVerifyArgs& args, const Scene& scene, const Coll
 int runPlanAndVerify(const PlanAndVerifyArgs& args) {
   const auto t_start = std::chrono::steady_clock::now();
   const Scene scene = loadScene(args.scene);  // ModelError -> exit 2 with the loader's message
+  for (const std::string& w : scene.warnings) std::cerr << "coplan: warning: " << scene.source << ": " << w << "\n";
   const CollisionModel model(scene.collision, scene.source);
   if (scene.cooperative()) return runCooperative(args, scene, model);
   const Task& task = scene.task;
@@ -230,6 +311,8 @@ int runPlanAndVerify(const PlanAndVerifyArgs& args) {
     throw UsageError(rateContext(args, scene, e.what()) + e.what());
   }
 
+  OutputDir out(args.out.empty() ? "coplan-out" : args.out);  // checked (and parents made) before planning
+  const std::string& dir = out.target();
   std::cerr << "coplan: planning with " << pr.planner << " (time limit " << formatShort(pr.time_limit) << " s, seed "
             << pr.seed << "), then the " << (args.time_law.empty() ? task.time_law.name : args.time_law) << " time law ("
             << toString(req.path) << "), verification at "
@@ -239,6 +322,8 @@ int runPlanAndVerify(const PlanAndVerifyArgs& args) {
     res = planAndVerify(model, req);
   } catch (const std::invalid_argument& e) {
     throw UsageError(e.what());  // unknown planner parameter, bad value: the message lists valid ones
+  } catch (const std::runtime_error& e) {
+    throw UsageError(paramContext(pr.planner, pr.params) + e.what());  // OMPL's conversion errors
   }
   const int code = exitCode(res.status);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
@@ -251,19 +336,7 @@ int runPlanAndVerify(const PlanAndVerifyArgs& args) {
     std::cerr << "coplan: error: " << scene.source << ": " << toString(res.status) << ": " << res.message << "\n";
     return code;
   }
-  if (res.status == PipelineStatus::NoPath) {
-    // No output files: there is nothing to show (exit 3, no path within the time limit).
-    text += summaryLine("reason", res.message);
-    writeStdout(text);
-    return code;
-  }
-  text += summaryLine("waypoints", std::to_string(res.plan.waypoints.size()));
-  text += summaryLine("duration", formatShort(res.trajectory.duration(), 6) + " s (" +
-                                      std::string(toString(res.path_mode_used)) + ")");
-  text += summaryLine("retiming", std::string(toString(res.retime_status)) + ", factor " + formatShort(res.retime_factor, 6));
-  text += verificationSummary(model, res.report);
-  if (!res.message.empty()) text += summaryLine("message", res.message);
-
+  const std::string law_name = args.time_law.empty() ? task.time_law.name : args.time_law;
   ordered_json j;
   j["status"] = toString(res.status);
   j["exit_code"] = code;
@@ -271,8 +344,34 @@ int runPlanAndVerify(const PlanAndVerifyArgs& args) {
   j["planner"] = pr.planner;
   j["seed"] = pr.seed;
   j["time_limit"] = pr.time_limit;
-  j["time_law"] = args.time_law.empty() ? task.time_law.name : args.time_law;
+  j["time_law"] = law_name;
+  j["path_mode_requested"] = toString(req.path);
+  j["warnings"] = scene.warnings;
+  if (res.status == PipelineStatus::NoPath) {
+    // Exit 3, no path within the time limit: report.json only, so no earlier run's files stay.
+    text += summaryLine("reason", res.message);
+    j["times"] = {{"ik", res.times.ik}, {"plan", res.times.plan}, {"total", res.times.total}};
+    j["verdict"] = nullptr;
+    j["message"] = res.message;
+    out.write("report.json", prettyJson(utf8Clean(j)));
+    out.commit();
+    text += summaryLine("output", dir + "/ (report.json)");
+    writeStdout(text);
+    return code;
+  }
+  if (!res.path_mode_reason.empty())
+    std::cerr << "coplan: warning: time law path mode " << toString(req.path) << " requested, "
+              << toString(res.path_mode_used) << " used: " << res.path_mode_reason << "\n";
+  text += summaryLine("waypoints", std::to_string(res.plan.waypoints.size()));
+  text += summaryLine("duration", formatShort(res.trajectory.duration(), 6) + " s (" +
+                                      std::string(toString(res.path_mode_used)) +
+                                      (res.path_mode_reason.empty() ? "" : ", blend requested; the blended one collides") + ")");
+  text += summaryLine("retiming", std::string(toString(res.retime_status)) + ", factor " + formatShort(res.retime_factor, 6));
+  text += verificationSummary(model, res.report);
+  if (!res.message.empty()) text += summaryLine("message", res.message);
+
   j["path_mode"] = toString(res.path_mode_used);
+  j["path_mode_reason"] = res.path_mode_reason.empty() ? ordered_json(nullptr) : ordered_json(res.path_mode_reason);
   j["sample_rate"] = req.verify.sample_rate;
   j["times"] = {{"ik", res.times.ik},
                 {"plan", res.times.plan},
@@ -291,12 +390,14 @@ int runPlanAndVerify(const PlanAndVerifyArgs& args) {
   j["gravity_violation"] = res.gravity_violation ? violationJson(model, *res.gravity_violation) : ordered_json(nullptr);
   j["message"] = res.message;
 
-  const std::string dir = args.out.empty() ? "coplan-out" : args.out;
+  checkFinite(model, res.report.samples);
   std::cerr << "coplan: writing " << res.report.samples.t.size() << " samples to " << dir << "/\n";
-  writeOutputDir(dir, {{"trajectory.csv", trajectoryCsv(model, res.report.samples)},
-                       {"torques.csv", torquesCsv(model, res.report.samples)},
-                       {"report.json", prettyJson(j)}});
-  if (args.plot && plotOutputs(dir, model, res.report.samples)) text += summaryLine("figures", dir + "/*.png");
+  out.write("trajectory.csv", trajectoryCsv(model, res.report.samples));
+  out.write("torques.csv", torquesCsv(model, res.report.samples));
+  out.write("report.json", prettyJson(utf8Clean(j)));
+  const bool plotted = args.plot && out.plot(model, res.report.samples);
+  out.commit();
+  if (plotted) text += summaryLine("figures", dir + "/*.png");
   text += summaryLine("output", dir + "/ (trajectory.csv, torques.csv, report.json)");
   (void)wall;
   writeStdout(text);
@@ -481,6 +582,8 @@ int runVerify(const VerifyArgs& args) {
   const Scene scene = loadScene(args.scene);
   const CollisionModel model(scene.collision, scene.source);
   const TrajectoryTable tab = readTrajectoryCsv(args.trajectory, model);
+  std::unique_ptr<OutputDir> out;
+  if (!args.out.empty()) out = std::make_unique<OutputDir>(args.out);  // checked before the verification
   // Dynamics: the scene's payload, or for a cooperative scene the object's load split between
   // its carriers as plan-and-verify does (minimum norm), the object's motion from the robots.
   std::unique_ptr<InverseDynamics> dynamics;
@@ -538,7 +641,7 @@ int runVerify(const VerifyArgs& args) {
   if (carried) text += summaryLine("load", "object '" + scene.object->name + "' split between its carriers (minimum norm)");
   text += verificationSummary(model, rep);
   if (!load_message.empty()) text += summaryLine("message", load_message);
-  if (!args.out.empty()) {
+  if (out) {
     ordered_json j;
     j["status"] = ok ? "verified" : "not-verified";
     j["exit_code"] = code;
@@ -555,7 +658,10 @@ int runVerify(const VerifyArgs& args) {
     j["verification"] = verificationJson(model, rep);
     j["verdict"] = toString(rep.verdict);
     j["message"] = load_message;
-    writeOutputDir(args.out, {{"torques.csv", torquesCsv(model, rep.samples)}, {"report.json", prettyJson(j)}});
+    checkFinite(model, rep.samples);
+    out->write("torques.csv", torquesCsv(model, rep.samples));
+    out->write("report.json", prettyJson(utf8Clean(j)));
+    out->commit();
     text += summaryLine("output", args.out + "/ (torques.csv, report.json)");
   }
   writeStdout(text);

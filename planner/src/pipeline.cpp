@@ -83,7 +83,14 @@ PlanAndVerifyResult planAndVerify(const CollisionModel& model, const PlanRequest
     out.trajectory = traj;
   };
   run(req.path);
-  if (req.path == PathMode::Blend && out.report.count(Verdict::Collision) > 0) run(PathMode::PointToPoint);
+  if (req.path == PathMode::Blend && out.report.count(Verdict::Collision) > 0) {
+    out.path_mode_reason = "the blended trajectory collides";
+    if (out.report.first_violation && out.report.first_violation->kind == Verdict::Collision)
+      out.path_mode_reason += " (" + out.report.first_violation->name + " at t = " +
+                              std::to_string(out.report.first_violation->time) + " s)";
+    out.path_mode_reason += ": the blends leave the planned path near the via points, so it is run point to point";
+    run(PathMode::PointToPoint);
+  }
 
   if (!out.report.verified() && req.retime) {
     const auto t0 = Clock::now();

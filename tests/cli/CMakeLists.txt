@@ -11,3 +11,20 @@ target_compile_definitions(test_cli PRIVATE
   COPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_cli coplan)
 gtest_discover_tests(test_cli TEST_PREFIX "cli." DISCOVERY_TIMEOUT 60)
+
+# Hostile input and atomic outputs (issues 11, 15), end to end.
+add_executable(test_hostile test_hostile.cpp)
+target_link_libraries(test_hostile PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main)
+target_compile_definitions(test_hostile PRIVATE
+  COPLAN_EXE="$<TARGET_FILE:coplan>"
+  COPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(test_hostile coplan)
+gtest_discover_tests(test_hostile TEST_PREFIX "cli." DISCOVERY_TIMEOUT 60)
+
+# The CLI's output writers as a library unit (plot escaping, UTF-8 cleaning, non-finite check).
+add_executable(test_cli_outputs test_outputs.cpp
+  ${PROJECT_SOURCE_DIR}/cli/outputs.cpp ${PROJECT_SOURCE_DIR}/cli/parse.cpp ${PROJECT_SOURCE_DIR}/cli/format.cpp)
+target_include_directories(test_cli_outputs PRIVATE ${PROJECT_SOURCE_DIR}/cli)
+target_link_libraries(test_cli_outputs PRIVATE coplan::planner nlohmann_json::nlohmann_json GTest::gtest_main)
+target_compile_definitions(test_cli_outputs PRIVATE COPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(test_cli_outputs TEST_PREFIX "cli." DISCOVERY_TIMEOUT 60)

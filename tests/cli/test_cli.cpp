@@ -798,7 +798,8 @@ TEST_F(Cli, PlanAndVerifyNarrowPassage) {
   EXPECT_EQ(json::parse(readFile(out / "report.json"))["seed"], 2);
 }
 
-TEST_F(Cli, PlanAndVerifyNoPathWritesNothing) {
+// Exit 3 writes report.json alone (status no-path), so no earlier run's files can remain.
+TEST_F(Cli, PlanAndVerifyNoPathWritesOnlyTheReport) {
   writeFile(path("enclosed.yaml"),
             "name: enclosed\nrobots:\n  - {name: arm, robot: planar2}\nobstacles:\n  - name: post\n"
             "    pose: {xyz: [2, 2, 0.25]}\n    shapes:\n      - {type: box, size: [0.1, 0.1, 0.1]}\n"
@@ -807,9 +808,15 @@ TEST_F(Cli, PlanAndVerifyNoPathWritesNothing) {
   const Outcome r = run({"plan-and-verify", path("enclosed.yaml").string(), "--time-limit", "0.1", "--out", out.string()});
   EXPECT_EQ(r.code, 3) << r.out << r.err;
   EXPECT_NE(r.out.find("no-path"), std::string::npos) << r.out;
-  EXPECT_FALSE(fs::exists(out));
+  std::vector<std::string> files;
+  for (const auto& e : fs::directory_iterator(out)) files.push_back(e.path().filename().string());
+  EXPECT_EQ(files, std::vector<std::string>{"report.json"});
+  const json rep = json::parse(readFile(out / "report.json"));
+  EXPECT_EQ(rep["status"], "no-path");
+  EXPECT_EQ(rep["exit_code"], 3);
+  EXPECT_TRUE(rep["verdict"].is_null());
   for (const auto& e : fs::directory_iterator(dir_))
-    EXPECT_EQ(e.path().filename().string().find("out.tmp-"), std::string::npos) << e.path();
+    EXPECT_EQ(e.path().filename().string().rfind(".coplan-", 0), std::string::npos) << e.path();
 }
 
 TEST_F(Cli, PlanAndVerifyBadScene) {

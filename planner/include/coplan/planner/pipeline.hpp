@@ -56,6 +56,9 @@ struct PlanAndVerifyResult {
   double retime_factor = 1.0;
   std::optional<Violation> gravity_violation;  ///< when gravity alone exceeds a torque limit
   PathMode path_mode_used = PathMode::PointToPoint;
+  /// Why path_mode_used differs from the requested PlanRequest::path ("" when it does not):
+  /// the blended trajectory collided, so the path is run point to point.
+  std::string path_mode_reason;
   StageTimes times;
 };
 
