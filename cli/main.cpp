@@ -135,9 +135,10 @@ int run(int argc, char** argv) {
   pv->footer(
       "Scene settings are the defaults; flags override them. Writes DIR/trajectory.csv\n"
       "(t, ROBOT.q1.., ROBOT.qd1.., ROBOT.qdd1..), DIR/torques.csv (t, ROBOT.tau1..) and\n"
-      "DIR/report.json, all or none (docs/cli.md). Exit code 0 verified; 1 path found but\n"
-      "infeasible even after retiming (files written); 3 no path within the time limit (no\n"
-      "files); 2 bad input.\n"
+      "DIR/report.json; DIR is replaced as a whole when the run ends, so it never mixes runs\n"
+      "(docs/cli.md). Exit code 0 verified; 1 path found but infeasible even after retiming\n"
+      "(files written); 3 no path within the time limit (DIR holds report.json only); 2 bad\n"
+      "input (DIR untouched). An existing DIR may hold only files coplan writes.\n"
       "Cooperative scenes (object with several carriers): the object's pose is planned\n"
       "(docs/cooperative.md); torques.csv adds per carrier ROBOT.fx..fz, ROBOT.mx..mz (wrench\n"
       "on the object at the grasp point, world axes), DIR/object.csv holds t, x, y, z, qw, qx,\n"

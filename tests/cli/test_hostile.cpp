@@ -400,6 +400,52 @@ TEST_F(Hostile, ReportRecordsRequestedAndUsedPathMode) {
   EXPECT_TRUE(rep["path_mode_reason"].is_null());
 }
 
+// The default scene asks for blends; when the blended trajectory collides the pipeline runs the
+// path point to point instead: report.json and stderr say so, with the reason.
+TEST_F(Hostile, BlendFallbackIsRecordedWithItsReason) {
+  const fs::path out = path("out");
+  for (int seed = 1; seed <= 20; ++seed) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    const Outcome r = run({"plan-and-verify", (kSource / "scenes/panda_table_shelf.yaml").string(), "--seed",
+                           std::to_string(seed), "--out", out.string()});
+    ASSERT_TRUE(r.code == 0 || r.code == 1) << r.err;
+    const json rep = json::parse(readFile(out / "report.json"));
+    EXPECT_EQ(rep["path_mode_requested"], "blend");
+    const bool fell_back = rep["path_mode"] != rep["path_mode_requested"];
+    EXPECT_EQ(rep["path_mode_reason"].is_null(), !fell_back);
+    EXPECT_EQ(r.err.find("coplan: warning: time law path mode blend requested, point-to-point used: ") !=
+                  std::string::npos,
+              fell_back)
+        << r.err;
+    if (fell_back) {
+      EXPECT_EQ(rep["path_mode"], "point-to-point");
+      EXPECT_NE(rep["path_mode_reason"].get<std::string>().find("the blended trajectory collides"), std::string::npos);
+      return;
+    }
+  }
+  GTEST_SKIP() << "no seed in 1..20 gives a colliding blended trajectory on the default scene";
+}
+
+TEST_F(Hostile, RobotFileWithoutGeometryIsWarnedAbout) {
+  std::string robot = readFile(kSource / "robots/planar2.yaml"), kept;
+  std::stringstream in(robot);
+  for (std::string l; std::getline(in, l);)
+    if (l.find("geometry:") == std::string::npos) kept += l + "\n";
+  writeFile(path("rods.yaml"), kept);
+  writeFile(path("s.yaml"), replaceAll(readFile(kSource / "scenes/planar2_thesis.yaml"), "robot: planar2", "robot: rods.yaml"));
+  const Outcome r = run({"plan-and-verify", path("s.yaml").string(), "--out", path("out").string()});
+  ASSERT_TRUE(r.code == 0 || r.code == 1) << r.err;
+  EXPECT_NE(r.err.find("coplan: warning: "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("no geometry: keys; its collision bodies are rods of 5 %"), std::string::npos) << r.err;
+  const json rep = json::parse(readFile(path("out") / "report.json"));
+  ASSERT_EQ(rep["warnings"].size(), 1u);
+  EXPECT_NE(rep["warnings"][0].get<std::string>().find("rods.yaml"), std::string::npos);
+  // The bundled planar2 has geometry: no warning.
+  const Outcome b = run({"plan-and-verify", (kSource / "scenes/planar2_thesis.yaml").string(), "--out", path("out").string()});
+  EXPECT_EQ(b.err.find("warning"), std::string::npos) << b.err;
+  EXPECT_EQ(json::parse(readFile(path("out") / "report.json"))["warnings"].size(), 0u);
+}
+
 TEST_F(Hostile, ScenePlannerParametersTheChosenPlannerLacksAreDroppedWithAWarning) {
   const std::string s = replaceAll(readFile(kSource / "scenes/planar2_thesis.yaml"),
                                    "planner: {name: RRTConnect, time_limit: 2, seed: 1, simplify: true}",
