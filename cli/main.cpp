@@ -11,6 +11,7 @@
 #include <string>
 
 #include "commands.hpp"
+#include "parse.hpp"
 
 namespace coplan::cli {
 CLI::App* addImportUrdfCommand(CLI::App& app, std::function<int()>& run);  // import_urdf.cpp
@@ -23,6 +24,29 @@ CLI::App* addImportUrdfCommand(CLI::App& app, std::function<int()>& run);  // im
 namespace {
 
 using namespace coplan::cli;
+
+// A finite number > 0 (CLI11's PositiveNumber would print its range as a 300-digit number).
+CLI::Validator positiveFinite(const std::string& unit) {
+  return CLI::Validator(
+      [unit](std::string& s) -> std::string {
+        double v = 0.0;
+        if (!parseFiniteDouble(s, v) || !(v > 0.0)) return "must be a finite number > 0 (" + unit + "), got '" + s + "'";
+        return "";
+      },
+      "> 0");
+}
+
+// An integer in 0 .. 2^32 - 1 (OMPL's and coplan's seeds are 32-bit).
+CLI::Validator seed32() {
+  return CLI::Validator(
+      [](std::string& s) -> std::string {
+        const std::string t = trim(s);
+        bool digits = !t.empty() && t.size() <= 10 && t.find_first_not_of("0123456789") == std::string::npos;
+        if (!digits || std::stoull(t) > 4294967295ull) return "must be an integer in 0 .. 4294967295, got '" + s + "'";
+        return "";
+      },
+      "0..4294967295");
+}
 
 int run(int argc, char** argv) {
   CLI::App app{"coplan: robot-arm kinematics, inverse kinematics and Newton-Euler joint torques.\n"
@@ -115,9 +139,10 @@ int run(int argc, char** argv) {
   pv->footer(
       "Scene settings are the defaults; flags override them. Writes DIR/trajectory.csv\n"
       "(t, ROBOT.q1.., ROBOT.qd1.., ROBOT.qdd1..), DIR/torques.csv (t, ROBOT.tau1..) and\n"
-      "DIR/report.json, all or none (docs/cli.md). Exit code 0 verified; 1 path found but\n"
-      "infeasible even after retiming (files written); 3 no path within the time limit (no\n"
-      "files); 2 bad input.\n"
+      "DIR/report.json; DIR is replaced as a whole when the run ends, so it never mixes runs\n"
+      "(docs/cli.md). Exit code 0 verified; 1 path found but infeasible even after retiming\n"
+      "(files written); 3 no path within the time limit (DIR holds report.json only); 2 bad\n"
+      "input (DIR untouched). An existing DIR may hold only files coplan writes.\n"
       "Cooperative scenes (object with several carriers): the object's pose is planned\n"
       "(docs/cooperative.md); torques.csv adds per carrier ROBOT.fx..fz, ROBOT.mx..mz (wrench\n"
       "on the object at the grasp point, world axes), DIR/object.csv holds t, x, y, z, qw, qx,\n"
@@ -128,13 +153,15 @@ int run(int argc, char** argv) {
   pv->add_option("--time-law", pv_args.time_law,
                  "linear, cubic, quintic, bang-bang, trapezoid or actuator (default: the scene's)")
       ->type_name("NAME");
-  auto* pv_seed_opt = pv->add_option("--seed", pv_seed, "Planner and IK seed (default: the scene's)")->type_name("N");
+  auto* pv_seed_opt = pv->add_option("--seed", pv_seed, "Planner and IK seed, 0 .. 4294967295 (default: the scene's)")
+                          ->type_name("N")
+                          ->check(seed32());
   auto* pv_tl_opt = pv->add_option("--time-limit", pv_time_limit, "Planning time limit, s (default: the scene's)")
                         ->type_name("S")
-                        ->check(CLI::PositiveNumber);
+                        ->check(positiveFinite("s"));
   auto* pv_rate_opt = pv->add_option("--sample-rate", pv_rate, "Output sample rate of the verification, Hz, 1 .. 100000 (default: the scene's)")
                           ->type_name("HZ")
-                          ->check(CLI::PositiveNumber);
+                          ->check(positiveFinite("Hz"));
   pv->add_flag("--no-simplify", pv_args.no_simplify, "Keep the planner's raw path");
   pv->add_flag("--no-retime", pv_args.no_retime, "Do not slow a failing trajectory down");
   pv->add_option("--out", pv_args.out, "Output directory (default coplan-out)")->type_name("DIR");
@@ -154,7 +181,7 @@ int run(int argc, char** argv) {
   verify->add_option("TRAJ", verify_args.trajectory, "Trajectory CSV")->required()->type_name("FILE");
   auto* verify_rate_opt = verify->add_option("--sample-rate", verify_rate, "Output sample rate, Hz, 1 .. 100000 (default: the scene's)")
                               ->type_name("HZ")
-                              ->check(CLI::PositiveNumber);
+                              ->check(positiveFinite("Hz"));
   verify->add_option("--out", verify_args.out, "Write report.json and torques.csv into DIR")->type_name("DIR");
 
   std::function<int()> import_run, bench_run, planners_run, urdf_run;
