@@ -314,13 +314,16 @@ TEST_P(BundledScene, PlannerSolvesOverSeeds) {
 
 INSTANTIATE_TEST_SUITE_P(Scenes, BundledScene,
                          ::testing::Values(std::make_tuple("panda_table_shelf.yaml", "RRTConnect"),
-                                           std::make_tuple("panda_table_shelf.yaml", "PRM"),
+                                           std::make_tuple("panda_table_shelf.yaml", "BiTRRT"),
                                            std::make_tuple("planar2_thesis.yaml", "RRTConnect"),
                                            std::make_tuple("planar2_thesis.yaml", "PRM"),
                                            std::make_tuple("narrow_passage.yaml", "RRTConnect"),
                                            std::make_tuple("narrow_passage.yaml", "BiTRRT")));
 // PRM solves narrow_passage.yaml in only 6 of 20 seeds at 5 s (uniform sampling rarely lands
-// in the slot); it is measured, not asserted.
+// in the slot); it is measured, not asserted. Since the Panda has its real (thicker) collision
+// meshes, PRM solves panda_table_shelf.yaml in 10 of 20 seeds at 10 s and LazyPRM in 0 of 10 at
+// 5 s (the shelf compartment became a narrow passage for roadmap sampling); measured, not
+// asserted; BiTRRT stands in for the second planner there.
 
 }  // namespace
 }  // namespace coplan::planner
