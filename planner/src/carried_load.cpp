@@ -1,6 +1,8 @@
 // Carried-object load split for verification of joint trajectories (carried_load.hpp).
 #include "coplan/planner/carried_load.hpp"
 
+#include "carrier_torques.hpp"
+
 #include <stdexcept>
 #include <string>
 
@@ -17,35 +19,19 @@ struct CarriedLoadDynamics::Impl {
   Vec3 g;
   Pose T_start;
   int leader = -1;                 // rigid carrier whose tool fixes the object, or -1: two balls                 // carrier whose tool fixes the object
-  std::vector<int> carrier_of;     // per robot: carrier index or -1
-  std::vector<KinematicsWorkspace> kws;
-  std::vector<dynamics::Workspace> ws;
+  detail::CarrierTorques torques;
   dynamics::LoadDistributor dist;
   std::optional<std::pair<double, dynamics::LoadStatus>> unproducible;
 
-  static std::vector<dynamics::Grasp> grasps(const std::vector<CooperativeCarrier>& c) {
-    std::vector<dynamics::Grasp> g;
-    for (const auto& k : c) g.push_back({Vec3::Zero(), k.rigid ? dynamics::GraspType::Rigid : dynamics::GraspType::Ball});
-    return g;
-  }
   Impl(const CollisionModel& m, const std::vector<CooperativeCarrier>& c, const dynamics::RigidObject& o,
        const Pose& T0, const Vec3& gw)
-      : model(m), carriers(c), object(o), g(gw), T_start(T0), carrier_of(static_cast<std::size_t>(m.robotCount()), -1), dist(grasps(c)) {
-    for (std::size_t k = 0; k < c.size(); ++k) {
-      if (c[k].robot < 0 || c[k].robot >= m.robotCount())
-        throw std::invalid_argument("CarriedLoadDynamics: carrier " + std::to_string(k) + " names robot " +
-                                    std::to_string(c[k].robot) + ", the model has " + std::to_string(m.robotCount()));
-      carrier_of[static_cast<std::size_t>(c[k].robot)] = static_cast<int>(k);
+      : model(m), carriers(c), object(o), g(gw), T_start(T0), torques(m, c, "CarriedLoadDynamics"), dist(detail::graspsOf(c)) {
+    for (std::size_t k = 0; k < c.size(); ++k)
       if (leader < 0 && c[k].rigid) leader = static_cast<int>(k);
-    }
     if (leader < 0 && (c.size() < 2 || (c[1].T_object_grasp.translation() - c[0].T_object_grasp.translation()).norm() < 1e-9))
       throw std::invalid_argument(
           "CarriedLoadDynamics: no rigid grasp and no two ball grasps at distinct points: the robots' joints do not fix "
           "the object's motion");
-    for (int i = 0; i < m.robotCount(); ++i) {
-      kws.emplace_back(m.robot(i));
-      ws.emplace_back(m.robot(i));
-    }
   }
 };
 
@@ -67,7 +53,7 @@ void CarriedLoadDynamics::prepare(double t, const Eigen::Ref<const VecX>& q, con
   if (d.leader >= 0) {
     const CooperativeCarrier& lead = d.carriers[static_cast<std::size_t>(d.leader)];
     const int off = d.model.robotOffset(lead.robot), n = d.model.robot(lead.robot).dof();
-    m = dynamics::objectMotionFromTool(d.model.robot(lead.robot), d.kws[static_cast<std::size_t>(lead.robot)],
+    m = dynamics::objectMotionFromTool(d.model.robot(lead.robot), d.torques.kws[static_cast<std::size_t>(lead.robot)],
                                        q.segment(off, n), qd.segment(off, n), qdd.segment(off, n), d.object,
                                        lead.T_object_grasp, T_world_object);
   } else {
@@ -76,7 +62,7 @@ void CarriedLoadDynamics::prepare(double t, const Eigen::Ref<const VecX>& q, con
     for (int k = 0; k < 2; ++k) {
       const int r = d.carriers[static_cast<std::size_t>(k)].robot;
       const RobotModel& rm = d.model.robot(r);
-      KinematicsWorkspace& kws = d.kws[static_cast<std::size_t>(r)];
+      KinematicsWorkspace& kws = d.torques.kws[static_cast<std::size_t>(r)];
       const int off = d.model.robotOffset(r), n = rm.dof();
       const FrameMotion fm = frameMotion(rm, kws, q.segment(off, n), qd.segment(off, n), qdd.segment(off, n),
                                          kws.toolFrame(), Expressed::World);
@@ -105,15 +91,7 @@ void CarriedLoadDynamics::prepare(double t, const Eigen::Ref<const VecX>& q, con
 void CarriedLoadDynamics::compute(int robot, const Eigen::Ref<const VecX>& q, const Eigen::Ref<const VecX>& qd,
                                   const Eigen::Ref<const VecX>& qdd, Eigen::Ref<VecX> tau) {
   Impl& d = *impl_;
-  const auto i = static_cast<std::size_t>(robot);
-  const RobotModel& m = d.model.robot(robot);
-  d.ws[i].clearExternalWrenches();
-  const int k = d.carrier_of[i];
-  if (k >= 0 && d.dist.result().status == dynamics::LoadStatus::Ok) {
-    forwardKinematics(m, d.kws[i], q);
-    dynamics::addAppliedWrench(m, d.kws[i], d.ws[i], m.dof(), d.dist.result().grasp[static_cast<std::size_t>(k)]);
-  }
-  tau = dynamics::rnea(m, d.ws[i], q, qd, qdd, d.g);
+  d.torques.compute(d.model, d.dist, d.g, robot, q, qd, qdd, tau);
 }
 
 }  // namespace coplan::planner

@@ -17,6 +17,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "carrier_torques.hpp"
 #include "coplan/geometry/inverse_kinematics.hpp"
 #include "coplan/planner/ompl_setup.hpp"
 
@@ -408,28 +409,15 @@ struct CooperativeDynamics::Impl {
   const CollisionModel& model;
   CooperativeRequest req;
   std::shared_ptr<const CooperativeMotion> motion;
-  std::vector<int> carrier_of;  // per robot: carrier index or -1
-  std::vector<KinematicsWorkspace> kws;
-  std::vector<dynamics::Workspace> ws;
+  detail::CarrierTorques torques;
   dynamics::LoadDistributor dist;
   dynamics::Wrench total;
   Pose T = Pose::Identity();
   double scale = 1.0;
 
-  static std::vector<dynamics::Grasp> grasps(const CooperativeRequest& r) {
-    std::vector<dynamics::Grasp> g;
-    for (const auto& c : r.carriers) g.push_back({Vec3::Zero(), c.rigid ? dynamics::GraspType::Rigid : dynamics::GraspType::Ball});
-    return g;
-  }
   Impl(const CollisionModel& m, const CooperativeRequest& r, std::shared_ptr<const CooperativeMotion> mo)
-      : model(m), req(r), motion(std::move(mo)), carrier_of(static_cast<std::size_t>(m.robotCount()), -1),
-        dist(grasps(r)) {
-    for (std::size_t k = 0; k < r.carriers.size(); ++k) carrier_of[static_cast<std::size_t>(r.carriers[k].robot)] = static_cast<int>(k);
-    for (int i = 0; i < m.robotCount(); ++i) {
-      kws.emplace_back(m.robot(i));
-      ws.emplace_back(m.robot(i));
-    }
-  }
+      : model(m), req(r), motion(std::move(mo)), torques(m, r.carriers, "CooperativeDynamics"),
+        dist(detail::graspsOf(r.carriers)) {}
 };
 
 CooperativeDynamics::CooperativeDynamics(const CollisionModel& model, const CooperativeRequest& request,
@@ -455,15 +443,7 @@ void CooperativeDynamics::setTime(double t) {
 void CooperativeDynamics::compute(int robot, const Eigen::Ref<const VecX>& q, const Eigen::Ref<const VecX>& qd,
                                   const Eigen::Ref<const VecX>& qdd, Eigen::Ref<VecX> tau) {
   Impl& d = *impl_;
-  const auto i = static_cast<std::size_t>(robot);
-  const RobotModel& m = d.model.robot(robot);
-  d.ws[i].clearExternalWrenches();
-  const int k = d.carrier_of[i];
-  if (k >= 0 && d.dist.result().status == dynamics::LoadStatus::Ok) {
-    forwardKinematics(m, d.kws[i], q);
-    dynamics::addAppliedWrench(m, d.kws[i], d.ws[i], m.dof(), d.dist.result().grasp[static_cast<std::size_t>(k)]);
-  }
-  tau = dynamics::rnea(m, d.ws[i], q, qd, qdd, d.req.g_world);
+  d.torques.compute(d.model, d.dist, d.req.g_world, robot, q, qd, qdd, tau);
 }
 
 // ---- pipeline -----------------------------------------------------------------------------
