@@ -20,33 +20,19 @@
 #include <string>
 #include <vector>
 
+#include "cli_runner.hpp"
 #include "coplan/dynamics/newton_euler.hpp"
 #include "coplan/geometry/kinematics.hpp"
 #include "coplan/geometry/robot_io.hpp"
 #include "coplan/planner/ompl_planning.hpp"
 
-extern char** environ;
-
 namespace fs = std::filesystem;
 using nlohmann::json;
+using coplan::test::Outcome;
+using coplan::test::readFile;
+using coplan::test::writeFile;
 
 namespace {
-
-struct Outcome {
-  int code = -1;
-  std::string out, err;
-};
-
-std::string readFile(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-void writeFile(const fs::path& p, const std::string& text) {
-  std::ofstream(p, std::ios::binary) << text;
-}
 
 class Cli : public ::testing::Test {
  protected:
@@ -60,36 +46,7 @@ class Cli : public ::testing::Test {
   void TearDown() override { fs::remove_all(dir_); }
 
   /// Runs coplan with `args`; a crash (signal) fails the test.
-  Outcome run(const std::vector<std::string>& args) {
-    const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_addopen(&actions, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_addopen(&actions, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    std::vector<std::string> argv_s = {COPLAN_EXE};
-    argv_s.insert(argv_s.end(), args.begin(), args.end());
-    std::vector<char*> argv;
-    for (auto& a : argv_s) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    pid_t pid = 0;
-    Outcome r;
-    const int rc = posix_spawn(&pid, COPLAN_EXE, &actions, nullptr, argv.data(), environ);
-    posix_spawn_file_actions_destroy(&actions);
-    if (rc != 0) {
-      ADD_FAILURE() << "posix_spawn failed: " << rc;
-      return r;
-    }
-    int status = 0;
-    waitpid(pid, &status, 0);
-    if (WIFSIGNALED(status)) {
-      ADD_FAILURE() << "coplan killed by signal " << WTERMSIG(status);
-    } else {
-      r.code = WEXITSTATUS(status);
-    }
-    r.out = readFile(out);
-    r.err = readFile(err);
-    return r;
-  }
+  Outcome run(const std::vector<std::string>& args) { return coplan::test::runCoplan(dir_, args); }
 
   /// Expects a bad-input failure: exit 2, nothing on stdout, one "coplan: error: " line.
   void expectBadInput(const Outcome& r, const std::string& must_contain) {

@@ -3,6 +3,7 @@
 // Names from input files never reach gnuplot or a shell; a failed or interrupted run never
 // leaves an earlier run's "verified" report or files behind.
 
+#include "cli_runner.hpp"
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <fcntl.h>
@@ -22,26 +23,13 @@
 #include <tuple>
 #include <vector>
 
-extern char** environ;
-
 namespace fs = std::filesystem;
 using nlohmann::json;
+using coplan::test::Outcome;
+using coplan::test::readFile;
+using coplan::test::writeFile;
 
 namespace {
-
-struct Outcome {
-  int code = -1;
-  std::string out, err;
-};
-
-std::string readFile(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-void writeFile(const fs::path& p, const std::string& text) { std::ofstream(p, std::ios::binary) << text; }
 
 std::string replaceAll(std::string s, const std::string& from, const std::string& to) {
   for (std::size_t at = s.find(from); at != std::string::npos; at = s.find(from, at + to.size())) s.replace(at, from.size(), to);
@@ -60,45 +48,9 @@ class Hostile : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir_); }
 
-  /// Starts coplan with `args` in the working directory dir_ (stdout, stderr to files).
-  pid_t spawn(const std::vector<std::string>& args) {
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_addopen(&actions, 1, (dir_ / "stdout.txt").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_addopen(&actions, 2, (dir_ / "stderr.txt").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    std::vector<std::string> argv_s = {COPLAN_EXE};
-    argv_s.insert(argv_s.end(), args.begin(), args.end());
-    std::vector<char*> argv;
-    for (auto& a : argv_s) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    const fs::path cwd = fs::current_path();
-    fs::current_path(dir_);  // a backtick command would run here
-    pid_t pid = 0;
-    const int rc = posix_spawn(&pid, COPLAN_EXE, &actions, nullptr, argv.data(), environ);
-    fs::current_path(cwd);
-    posix_spawn_file_actions_destroy(&actions);
-    EXPECT_EQ(rc, 0) << "posix_spawn failed";
-    return rc == 0 ? pid : -1;
-  }
-
-  Outcome wait(pid_t pid, int* signal = nullptr) {
-    Outcome r;
-    int status = 0;
-    waitpid(pid, &status, 0);
-    if (WIFSIGNALED(status)) {
-      if (signal != nullptr)
-        *signal = WTERMSIG(status);
-      else
-        ADD_FAILURE() << "coplan killed by signal " << WTERMSIG(status);
-    } else {
-      r.code = WEXITSTATUS(status);
-      if (signal != nullptr) *signal = 0;
-    }
-    r.out = readFile(dir_ / "stdout.txt");
-    r.err = readFile(dir_ / "stderr.txt");
-    return r;
-  }
-
+  /// Starts coplan with `args` in the working directory dir_ (a backtick command would run there).
+  pid_t spawn(const std::vector<std::string>& args) { return coplan::test::spawnCoplan(dir_, args, dir_); }
+  Outcome wait(pid_t pid, int* signal = nullptr) { return coplan::test::waitCoplan(pid, dir_, signal); }
   Outcome run(const std::vector<std::string>& args) {
     const pid_t pid = spawn(args);
     return pid < 0 ? Outcome{} : wait(pid);
