@@ -7,8 +7,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdlib>
+#include <iostream>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -234,6 +237,42 @@ TEST(PandaGeometry, SphereCoversContainEveryMeshTriangleOfEveryBundledRobot) {
   }
   EXPECT_GE(robots_with_meshes, 1);  // the Panda
   EXPECT_GT(points, 100000);
+}
+
+// nearConvexParts on every bundled robot's meshes: the parts hold exactly the mesh's triangles
+// (as coordinate triples, each once), and each part is convex within the tolerance as measured
+// independently by meshConcavity; a convex mesh (the Panda's link1) stays one part, and a
+// concave one (link6, a triangle soup of 29 pieces) is split.
+TEST(PandaGeometry, NearConvexPartsPartitionEveryBundledMesh) {
+  constexpr double tol = 2e-3;
+  std::map<std::string, std::size_t> parts_of;
+  for (const std::string& name : bundledRobotNames()) {
+    const RobotDescription d = loadRobotDescription(name);
+    for (const BodyGeometry& b : d.geometry.bodies)
+      for (const Shape& s : b.shapes) {
+        if (s.type != ShapeType::Mesh) continue;
+        SCOPED_TRACE(name + "/" + b.name + " " + s.mesh->source);
+        const std::vector<TriangleMesh> parts = nearConvexParts(*s.mesh, tol);
+        auto key = [](const TriangleMesh& m, const Eigen::Vector3i& t) {
+          std::array<std::array<double, 3>, 3> k;
+          for (int j = 0; j < 3; ++j) k[static_cast<std::size_t>(j)] = {m.vertices[t[j]].x(), m.vertices[t[j]].y(), m.vertices[t[j]].z()};
+          std::rotate(k.begin(), std::min_element(k.begin(), k.end()), k.end());  // same winding, any start
+          return k;
+        };
+        std::multiset<std::array<std::array<double, 3>, 3>> whole, joined;
+        for (const auto& t : s.mesh->triangles) whole.insert(key(*s.mesh, t));
+        for (const TriangleMesh& p : parts) {
+          EXPECT_LE(meshConcavity(p), tol + 1e-12);
+          EXPECT_LE(p.triangles.size(), 512u);
+          for (const auto& t : p.triangles) joined.insert(key(p, t));
+        }
+        EXPECT_TRUE(whole == joined) << whole.size() << " triangles in the mesh, " << joined.size() << " in its parts";
+        parts_of[name + "/" + b.name] += parts.size();
+      }
+  }
+  for (const auto& [body, n] : parts_of) std::cout << "  " << body << ": " << n << " part(s)\n";
+  EXPECT_EQ(parts_of.at("panda/link1"), 1u);
+  EXPECT_GT(parts_of.at("panda/link6"), 1u);
 }
 
 // tightMeshCover on meshes with a known answer: a closed box and a cylinder prism, and an open

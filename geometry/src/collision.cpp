@@ -1,4 +1,5 @@
 #include "coplan/geometry/collision.hpp"
+#include "coplan/geometry/mesh.hpp"
 
 #include <fcl/fcl.h>
 
@@ -79,7 +80,38 @@ struct ShapeEntry {
   /// find separating directions with FCL's GJK (the bound itself comes from separatingGap);
   /// primitives: their own geometry.
   GeometryPtr hull;
+  /// Convex up to kNearConvex (primitives; meshes whose every vertex lies within it of every
+  /// triangle's plane on one side): the hull's distance is then within about that of the
+  /// mesh's, so the exact BVH distance is not worth its cost for a mere refinement.
+  bool near_convex = true;
 };
+
+// Concavity below which a mesh counts as convex for the choice of the exact level (a speed
+// choice only: every bound used stays a lower bound). The Panda's hulls are within 1 mm.
+constexpr double kNearConvex = 2e-3;
+
+// Whether every distinct vertex (px, py, pz) lies within kNearConvex of one side of every
+// triangle's plane (either winding). Stops at the first concave triangle; meshes beyond a work
+// budget (large scanned meshes, rarely convex) count as concave without the test.
+bool nearConvex(const ShapeEntry& e, const TriangleMesh& mesh) {
+  const std::size_t n = e.px.size();
+  if (n < 4 || static_cast<double>(n) * static_cast<double>(mesh.triangles.size()) > 2e7) return false;
+  for (const auto& t : mesh.triangles) {
+    const Vec3& a = mesh.vertices[t[0]];
+    Vec3 nrm = (mesh.vertices[t[1]] - a).cross(mesh.vertices[t[2]] - a);
+    const double len = nrm.norm();
+    if (!(len > 1e-12)) continue;
+    nrm /= len;
+    double lo = 0.0, hi = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double d = nrm.x() * (e.px[i] - a.x()) + nrm.y() * (e.py[i] - a.y()) + nrm.z() * (e.pz[i] - a.z());
+      lo = std::min(lo, d);
+      hi = std::max(hi, d);
+    }
+    if (std::min(hi, -lo) > kNearConvex) return false;
+  }
+  return true;
+}
 
 ShapeEntry makeShapeEntry(const Shape& s) {
   ShapeEntry e;
@@ -121,6 +153,7 @@ ShapeEntry makeShapeEntry(const Shape& s) {
       e.hull = std::make_shared<fcl::Convexd>(pts, n_faces, faces);
       e.hull->computeLocalAABB();
     }
+    e.near_convex = e.hull != e.geom && nearConvex(e, *s.mesh);
   }
   return e;
 }
@@ -291,7 +324,9 @@ struct CollisionWorkspace::Impl {
   const CollisionModel::Impl* model = nullptr;  ///< the model this workspace was built for
   std::vector<KinematicsWorkspace> kin;
   std::vector<Pose> T_world_element;
-  std::vector<Vec3> centres;        ///< world centres of Impl::spheres
+  std::vector<Vec3> centres;        ///< world centres of Impl::spheres (see sphereCentres)
+  std::vector<unsigned> centre_stamp;  ///< per element: pose_stamp its centres were computed at
+  unsigned pose_stamp = 0;             ///< counts updatePoses calls
   std::vector<Vec3> bound_centres;  ///< world centres of element bounds
   fcl::CollisionRequestd creq;
   fcl::CollisionResultd cres;
@@ -304,6 +339,7 @@ struct CollisionWorkspace::Impl {
   VecX dq;
   std::vector<double> delta;
   std::vector<int> near_a, near_b;  ///< coverBound's scratch (reserved)
+  std::vector<Vec3> shape_centres;  ///< certifiedPairBound's scratch (reserved)
   std::vector<Vec3> sep;  ///< separating directions (Impl::pair_sep), updated by exact queries
   // MotionRequest::chain: the anchor state's per-pair clearance above the kept distance, the
   // pair displacement bounds summed since, the path's current end.
@@ -341,6 +377,8 @@ void initWorkspace(const ModelImpl& m, WsImpl& w) {
   for (const auto& r : m.robots) w.kin.emplace_back(r.model);
   w.T_world_element.assign(m.elements.size(), Pose::Identity());
   w.centres.assign(m.spheres.size(), Vec3::Zero());
+  w.centre_stamp.assign(m.elements.size(), 0u);
+  w.pose_stamp = 0;
   w.bound_centres.assign(m.elements.size(), Vec3::Zero());
   w.creq.num_max_contacts = 1;
   w.dreq.enable_nearest_points = true;
@@ -360,6 +398,9 @@ void initWorkspace(const ModelImpl& m, WsImpl& w) {
   for (const Element& e : m.elements) most = std::max(most, static_cast<std::size_t>(e.sphere_end - e.sphere_begin));
   w.near_a.reserve(most);
   w.near_b.reserve(most);
+  std::size_t most_shapes = 0;
+  for (const Element& e : m.elements) most_shapes = std::max(most_shapes, e.shapes.size());
+  w.shape_centres.resize(most_shapes);
   w.queue.reserve(256);
   w.certified.reserve(256);
   w.scratch.pairs.reserve(16);
@@ -399,9 +440,20 @@ void updatePoses(const ModelImpl& m, WsImpl& w, const Eigen::Ref<const VecX>& q)
       const KinematicsWorkspace& k = w.kin[m.object_robot];
       T = m.robots[m.object_robot].model.T_world_base * k.T_base_frame[k.toolFrame()] * m.T_tool_object;
     }
-    for (int s = el.sphere_begin; s < el.sphere_end; ++s) w.centres[s] = T * m.spheres[s].center;
     w.bound_centres[e] = T * el.bound.center;
   }
+  ++w.pose_stamp;  // sphere centres of moving elements: computed when first needed
+}
+
+// World centres of element e's spheres at the current poses, computed on first use after each
+// updatePoses (most pairs are settled by the element bounds, and their spheres never needed).
+// Obstacles' centres are fixed (initWorkspace).
+inline void sphereCentres(const ModelImpl& m, WsImpl& w, int e) {
+  const Element& el = m.elements[e];
+  if (el.kind == ElementKind::Obstacle || w.centre_stamp[e] == w.pose_stamp) return;
+  w.centre_stamp[e] = w.pose_stamp;
+  const Pose& T = w.T_world_element[e];
+  for (int s = el.sphere_begin; s < el.sphere_end; ++s) w.centres[s] = T * m.spheres[s].center;
 }
 
 bool classRequested(PairClass c, const CollisionRequest& r) {
@@ -424,6 +476,7 @@ double coverBound(const ModelImpl& m, WsImpl& w, int a, int b, double near, doub
   const Element& B = m.elements[b];
   const Vec3& ca = w.bound_centres[a];
   const Vec3& cb = w.bound_centres[b];
+  sphereCentres(m, w, a);
   double lb = std::numeric_limits<double>::infinity();
   // E's spheres against the other element's bounding sphere (centre c, radius r): the far ones
   // bound the distance, the near ones are listed.
@@ -440,6 +493,7 @@ double coverBound(const ModelImpl& m, WsImpl& w, int a, int b, double near, doub
   };
   split(A, cb, B.bound.radius, w.near_a);
   if (w.near_a.empty()) return lb;
+  sphereCentres(m, w, b);
   split(B, ca, A.bound.radius, w.near_b);
   for (const int i : w.near_a) {
     const Vec3& ci = w.centres[i];
@@ -496,6 +550,7 @@ bool cascadeOverlap(const ModelImpl& m, WsImpl& w, const PairEntry& p, double ma
   const double rb = A->bound.radius + B->bound.radius + margin;
   if ((w.bound_centres[a_id] - w.bound_centres[b_id]).squaredNorm() > rb * rb) return false;
   const Pose& TB = w.T_world_element[b_id];
+  sphereCentres(m, w, a_id);
   for (const ShapeEntry& sb : B->shapes) {
     const Pose Tb = TB * sb.T_element_shape;
     for (int i = A->sphere_begin; i < A->sphere_end; ++i) {
@@ -519,6 +574,10 @@ bool exactCollide(const ModelImpl& m, WsImpl& w, const PairEntry& p, double marg
   const Pose& TA = w.T_world_element[p.a];
   const Pose& TB = w.T_world_element[p.b];
   const std::size_t nb = B.shapes.size();
+  if (use_bounds) {
+    sphereCentres(m, w, p.a);
+    sphereCentres(m, w, p.b);
+  }
   for (std::size_t ia = 0; ia < A.shapes.size(); ++ia) {
     const ShapeEntry& sa = A.shapes[ia];
     const Vec3 ca = TA * sa.bound.center;
@@ -863,6 +922,7 @@ double certifiedPairBound(const ModelImpl& m, WsImpl& w, int pi, double target, 
   if (B->analytic) {
     const Pose& TB = w.T_world_element[b_id];
     const Vec3& ca = w.bound_centres[a_id];
+    sphereCentres(m, w, a_id);
     for (const ShapeEntry& sb : B->shapes) {
       const double lbs = (ca - TB * sb.bound.center).norm() - A->bound.radius - sb.bound.radius;
       if (lbs > target) {
@@ -897,16 +957,32 @@ double certifiedPairBound(const ModelImpl& m, WsImpl& w, int pi, double target, 
   Vec3* dirs = w.sep.data() + m.pair_sep[static_cast<std::size_t>(pi)];
   const std::size_t nb = EB.shapes.size();
   double d = std::numeric_limits<double>::infinity();
+  // World centres of B's shape bounds, computed once for all of A's shapes (concave meshes are
+  // split into many parts, nearConvexParts).
+  w.shape_centres.resize(std::max(w.shape_centres.size(), nb));
+  for (std::size_t ib = 0; ib < nb; ++ib) w.shape_centres[ib] = TB * EB.shapes[ib].bound.center;
+  const Vec3& cB = w.bound_centres[p.b];
   for (std::size_t ia = 0; ia < EA.shapes.size(); ++ia) {
     const ShapeEntry& sa = EA.shapes[ia];
     const Vec3 ca = TA * sa.bound.center;
-    const Pose Ta = TA * sa.T_element_shape;
+    // B's element bound contains all of B (its sphere cover does): one test for all B's shapes.
+    const double lba = (ca - cB).norm() - sa.bound.radius - EB.bound.radius;
+    if (lba > target) {
+      d = std::min(d, lba);
+      continue;
+    }
+    Pose Ta;
+    bool have_ta = false;
     for (std::size_t ib = 0; ib < nb; ++ib) {
       const ShapeEntry& sb = EB.shapes[ib];
-      const double lbs = (ca - TB * sb.bound.center).norm() - sa.bound.radius - sb.bound.radius;
+      const double lbs = (ca - w.shape_centres[ib]).norm() - sa.bound.radius - sb.bound.radius;
       if (lbs > target) {
         d = std::min(d, lbs);
         continue;
+      }
+      if (!have_ta) {
+        Ta = TA * sa.T_element_shape;
+        have_ta = true;
       }
       const Pose Tb = TB * sb.T_element_shape;
       Vec3& dir = dirs[ia * nb + ib];
@@ -927,12 +1003,22 @@ double certifiedPairBound(const ModelImpl& m, WsImpl& w, int pi, double target, 
         w.dres.clear();
         fcl::distance(sa.hull.get(), Ta, sb.hull.get(), Tb, w.dreq, w.dres);
         const Vec3 v = w.dres.nearest_points[1] - w.dres.nearest_points[0];
+        if (!(w.dres.min_distance > 0.0)) {
+          // The hulls overlap: most often the shapes do too, and FCL's boolean test finds that
+          // far cheaper than a distance query through the mesh's BVH (a contact found ends the
+          // check as the exact level would; none found falls through to the exact distance).
+          ++res.exact_tests;
+          w.cres.clear();
+          if (fcl::collide(sa.geom.get(), Ta, sb.geom.get(), Tb, w.creq, w.cres) > 0) return std::min(0.0, contact);
+        }
         if (w.dres.min_distance > 0.0 && v.allFinite() && v.norm() > 1e-9) {
           const Vec3 n = v.normalized();
           const double gap = separatingGap(sa, Ta, sb, Tb, n);
           if (gap > 0.0) dir = Ta.linear().transpose() * n;
           kept = std::max(kept, gap);
-          if (enough(kept)) {
+          // Both (nearly) convex: the mesh distance exceeds the hulls' by at most their
+          // concavity, so the exact level would only refine a free pair's bound; keep the gap.
+          if (enough(kept) || (sa.near_convex && sb.near_convex && gap > contact && gap > w.dres.min_distance - 1e-4)) {
             d = std::min(d, kept);
             continue;
           }
@@ -1131,7 +1217,17 @@ CollisionModel::CollisionModel(const CollisionScene& scene, const std::string& s
     for (std::size_t i = 0; i < geometry.size(); ++i) {
       const Shape& s = geometry[i];
       s.validate(where);
-      el.shapes.push_back(makeShapeEntry(s));
+      if (s.type == ShapeType::Mesh && s.mesh) {
+        // Concave meshes become near-convex parts (the same triangles): the hull-based levels
+        // of the certified check then stay tight, and the exact level queries smaller BVHs.
+        for (TriangleMesh& part : nearConvexParts(*s.mesh, kNearConvex)) {
+          Shape ps = s;
+          ps.mesh = std::make_shared<const TriangleMesh>(std::move(part));
+          el.shapes.push_back(makeShapeEntry(ps));
+        }
+      } else {
+        el.shapes.push_back(makeShapeEntry(s));
+      }
       if (spheres.empty())
         for (const auto& c : coveringSpheres(s, scene.sphere_options)) m.spheres.push_back(c);
     }

@@ -269,6 +269,235 @@ std::shared_ptr<const TriangleMesh> loadMesh(const std::string& path, const Mesh
   return mesh;
 }
 
+namespace {
+
+// Growing part of nearConvexParts: its vertices and, per triangle plane, the lowest and highest
+// signed distance of the vertices (the plane's two-sided excess is min(hi, -lo)).
+struct PartBuilder {
+  const TriangleMesh& mesh;
+  double tol;
+  std::vector<int> verts, tris;
+  std::vector<Vec3> normals;
+  std::vector<double> offsets, lo, hi;
+  std::vector<int> stamp;  // per mesh vertex: part id + 1 when in this part
+  int id = 0;
+
+  bool planeOf(int t, Vec3& n, double& c) const {
+    const auto& T = mesh.triangles[static_cast<std::size_t>(t)];
+    const Vec3& a = mesh.vertices[static_cast<std::size_t>(T[0])];
+    n = (mesh.vertices[static_cast<std::size_t>(T[1])] - a).cross(mesh.vertices[static_cast<std::size_t>(T[2])] - a);
+    const double len = n.norm();
+    if (!(len > 1e-15)) return false;
+    n /= len;
+    c = n.dot(a);
+    return true;
+  }
+  // Whether triangle t can join without any plane's excess exceeding tol.
+  bool fits(int t) const {
+    const auto& T = mesh.triangles[static_cast<std::size_t>(t)];
+    for (std::size_t k = 0; k < normals.size(); ++k) {
+      double l = lo[k], h = hi[k];
+      for (int j = 0; j < 3; ++j) {
+        const double d = normals[k].dot(mesh.vertices[static_cast<std::size_t>(T[j])]) - offsets[k];
+        l = std::min(l, d);
+        h = std::max(h, d);
+      }
+      if (std::min(h, -l) > tol) return false;
+    }
+    Vec3 n;
+    double c;
+    if (!planeOf(t, n, c)) return true;  // degenerate: no plane of its own
+    double l = 0.0, h = 0.0;
+    for (const int v : verts) {
+      const double d = n.dot(mesh.vertices[static_cast<std::size_t>(v)]) - c;
+      l = std::min(l, d);
+      h = std::max(h, d);
+    }
+    return std::min(h, -l) <= tol;
+  }
+  void add(int t) {
+    const auto& T = mesh.triangles[static_cast<std::size_t>(t)];
+    for (int j = 0; j < 3; ++j) {
+      const int v = T[j];
+      if (stamp[static_cast<std::size_t>(v)] == id + 1) continue;
+      stamp[static_cast<std::size_t>(v)] = id + 1;
+      verts.push_back(v);
+      for (std::size_t k = 0; k < normals.size(); ++k) {
+        const double d = normals[k].dot(mesh.vertices[static_cast<std::size_t>(v)]) - offsets[k];
+        lo[k] = std::min(lo[k], d);
+        hi[k] = std::max(hi[k], d);
+      }
+    }
+    Vec3 n;
+    double c;
+    if (planeOf(t, n, c)) {
+      double l = 0.0, h = 0.0;
+      for (const int v : verts) {
+        const double d = n.dot(mesh.vertices[static_cast<std::size_t>(v)]) - c;
+        l = std::min(l, d);
+        h = std::max(h, d);
+      }
+      normals.push_back(n);
+      offsets.push_back(c);
+      lo.push_back(l);
+      hi.push_back(h);
+    }
+    tris.push_back(t);
+  }
+};
+
+}  // namespace
+
+std::vector<TriangleMesh> nearConvexParts(const TriangleMesh& mesh, double tolerance, int max_triangles) {
+  const int nt = static_cast<int>(mesh.triangles.size());
+  // Triangles sharing an edge (vertex indices: loadMesh welds identical vertices).
+  std::unordered_map<std::uint64_t, std::vector<int>> by_edge;
+  by_edge.reserve(static_cast<std::size_t>(3 * nt));
+  for (int t = 0; t < nt; ++t) {
+    const auto& T = mesh.triangles[static_cast<std::size_t>(t)];
+    for (int j = 0; j < 3; ++j) by_edge[edgeKey(T[j], T[(j + 1) % 3])].push_back(t);
+  }
+  std::vector<int> part_of(static_cast<std::size_t>(nt), -1);
+  PartBuilder b{mesh, tolerance, {}, {}, {}, {}, {}, {}, std::vector<int>(mesh.vertices.size(), 0), 0};
+  std::vector<PartBuilder> grown;
+  std::vector<int> queue, tried(static_cast<std::size_t>(nt), -1);
+  for (int seed = 0; seed < nt; ++seed) {
+    if (part_of[static_cast<std::size_t>(seed)] >= 0) continue;
+    b.id = static_cast<int>(grown.size());
+    b.verts.clear();
+    b.tris.clear();
+    b.normals.clear();
+    b.offsets.clear();
+    b.lo.clear();
+    b.hi.clear();
+    b.add(seed);
+    part_of[static_cast<std::size_t>(seed)] = b.id;
+    queue.assign(1, seed);
+    // Breadth first over shared edges; a neighbour that does not fit is retried by later parts.
+    for (std::size_t qi = 0; qi < queue.size() && static_cast<int>(b.tris.size()) < max_triangles; ++qi) {
+      const auto& T = mesh.triangles[static_cast<std::size_t>(queue[qi])];
+      for (int j = 0; j < 3 && static_cast<int>(b.tris.size()) < max_triangles; ++j)
+        for (const int u : by_edge[edgeKey(T[j], T[(j + 1) % 3])]) {
+          if (part_of[static_cast<std::size_t>(u)] >= 0 || tried[static_cast<std::size_t>(u)] == b.id) continue;
+          tried[static_cast<std::size_t>(u)] = b.id;
+          if (!b.fits(u)) continue;
+          b.add(u);
+          part_of[static_cast<std::size_t>(u)] = b.id;
+          queue.push_back(u);
+          if (static_cast<int>(b.tris.size()) >= max_triangles) break;
+        }
+    }
+    grown.push_back(b);
+  }
+  // Merge pass, small parts first: part p joins a nearby part q when the union is still within
+  // the tolerance (p's vertices against q's planes and q's vertices against p's), so the
+  // scattered small patches of triangle soups do not each become a shape.
+  auto centroid = [&](const PartBuilder& P) {
+    Vec3 c = Vec3::Zero();
+    for (const int v : P.verts) c += mesh.vertices[static_cast<std::size_t>(v)];
+    return Vec3(c / static_cast<double>(P.verts.size()));
+  };
+  std::vector<int> order(grown.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int x, int y) { return grown[static_cast<std::size_t>(x)].tris.size() < grown[static_cast<std::size_t>(y)].tris.size(); });
+  std::vector<char> alive(grown.size(), 1);
+  std::vector<Vec3> centre(grown.size());
+  for (std::size_t i = 0; i < grown.size(); ++i) centre[i] = centroid(grown[i]);
+  auto excessOk = [&](const PartBuilder& P, const PartBuilder& Q) {  // Q's vertices on P's planes
+    for (std::size_t k = 0; k < P.normals.size(); ++k) {
+      double l = P.lo[k], h = P.hi[k];
+      for (const int v : Q.verts) {
+        const double d = P.normals[k].dot(mesh.vertices[static_cast<std::size_t>(v)]) - P.offsets[k];
+        l = std::min(l, d);
+        h = std::max(h, d);
+      }
+      if (std::min(h, -l) > tolerance) return false;
+    }
+    return true;
+  };
+  constexpr std::size_t kCandidates = 8;
+  std::vector<std::pair<double, int>> near;
+  for (const int pi : order) {
+    PartBuilder& P = grown[static_cast<std::size_t>(pi)];
+    near.clear();
+    for (std::size_t q = 0; q < grown.size(); ++q)
+      if (alive[q] && static_cast<int>(q) != pi &&
+          static_cast<int>(grown[q].tris.size() + P.tris.size()) <= max_triangles)
+        near.emplace_back((centre[q] - centre[static_cast<std::size_t>(pi)]).squaredNorm(), static_cast<int>(q));
+    const std::size_t k = std::min(kCandidates, near.size());
+    std::partial_sort(near.begin(), near.begin() + static_cast<std::ptrdiff_t>(k), near.end());
+    for (std::size_t c = 0; c < k; ++c) {
+      PartBuilder& Q = grown[static_cast<std::size_t>(near[c].second)];
+      if (!excessOk(Q, P) || !excessOk(P, Q)) continue;
+      // Q takes P: planes' ranges widened by the other side's vertices, vertices joined.
+      for (std::size_t j = 0; j < Q.normals.size(); ++j)
+        for (const int v : P.verts) {
+          const double d = Q.normals[j].dot(mesh.vertices[static_cast<std::size_t>(v)]) - Q.offsets[j];
+          Q.lo[j] = std::min(Q.lo[j], d);
+          Q.hi[j] = std::max(Q.hi[j], d);
+        }
+      for (std::size_t j = 0; j < P.normals.size(); ++j) {
+        double l = P.lo[j], h = P.hi[j];
+        for (const int v : Q.verts) {
+          const double d = P.normals[j].dot(mesh.vertices[static_cast<std::size_t>(v)]) - P.offsets[j];
+          l = std::min(l, d);
+          h = std::max(h, d);
+        }
+        Q.normals.push_back(P.normals[j]);
+        Q.offsets.push_back(P.offsets[j]);
+        Q.lo.push_back(l);
+        Q.hi.push_back(h);
+      }
+      for (const int v : P.verts)
+        if (std::find(Q.verts.begin(), Q.verts.end(), v) == Q.verts.end()) Q.verts.push_back(v);
+      Q.tris.insert(Q.tris.end(), P.tris.begin(), P.tris.end());
+      centre[static_cast<std::size_t>(near[c].second)] = centroid(Q);
+      alive[static_cast<std::size_t>(pi)] = 0;
+      break;
+    }
+  }
+  std::vector<TriangleMesh> parts;
+  for (std::size_t i = 0; i < grown.size(); ++i) {
+    if (!alive[i]) continue;
+    std::vector<int> tris = grown[i].tris;
+    std::sort(tris.begin(), tris.end());
+    TriangleMesh p;
+    p.source = mesh.source;
+    std::unordered_map<int, int> renumber;
+    for (const int t : tris) {
+      Eigen::Vector3i T = mesh.triangles[static_cast<std::size_t>(t)];
+      for (int j = 0; j < 3; ++j) {
+        const auto [it, fresh] = renumber.emplace(T[j], static_cast<int>(p.vertices.size()));
+        if (fresh) p.vertices.push_back(mesh.vertices[static_cast<std::size_t>(T[j])]);
+        T[j] = it->second;
+      }
+      p.triangles.push_back(T);
+    }
+    parts.push_back(std::move(p));
+  }
+  return parts;
+}
+
+double meshConcavity(const TriangleMesh& mesh) {
+  double worst = 0.0;
+  for (const auto& T : mesh.triangles) {
+    const Vec3& a = mesh.vertices[static_cast<std::size_t>(T[0])];
+    Vec3 n = (mesh.vertices[static_cast<std::size_t>(T[1])] - a).cross(mesh.vertices[static_cast<std::size_t>(T[2])] - a);
+    const double len = n.norm();
+    if (!(len > 1e-15)) continue;
+    n /= len;
+    double l = 0.0, h = 0.0;
+    for (const Vec3& v : mesh.vertices) {
+      const double d = n.dot(v - a);
+      l = std::min(l, d);
+      h = std::max(h, d);
+    }
+    worst = std::max(worst, std::min(h, -l));
+  }
+  return worst;
+}
+
 TriangleMesh makeCylinderMesh(double radius, double length, int segments) {
   TriangleMesh m;
   m.source = "<generated cylinder>";

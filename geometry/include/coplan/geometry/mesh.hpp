@@ -3,6 +3,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "coplan/geometry/shapes.hpp"
 
@@ -40,6 +41,19 @@ std::shared_ptr<const TriangleMesh> loadMesh(const std::string& path, const Mesh
 
 /// Checks an in-memory mesh by the same rules (indices in range included); `source` names it.
 void validateMesh(const TriangleMesh& mesh, const std::string& source, const MeshLoadOptions& options = {});
+
+/// Splits a mesh's triangles into parts that are each convex up to `tolerance` (m): every
+/// vertex of a part lies within `tolerance` of one side of each of the part's triangle planes,
+/// so a part's convex hull is a tight outer bound of its triangles. Greedy region growing over
+/// shared edges, at most `max_triangles` per part; the parts' triangles are exactly the mesh's
+/// (each once), with their vertices renumbered. A collision query against the union of the
+/// parts equals one against the mesh; the parts let hull-based lower bounds stay tight on
+/// concave meshes (docs/collision.md). Deterministic.
+std::vector<TriangleMesh> nearConvexParts(const TriangleMesh& mesh, double tolerance, int max_triangles = 512);
+
+/// The largest one-sided excess of a mesh's vertices over its triangle planes (m): 0 for a
+/// convex closed mesh; the measure nearConvexParts bounds per part.
+double meshConcavity(const TriangleMesh& mesh);
 
 /// Closed meshes of primitives, for tests and generated geometry. The cylinder is the prism
 /// inscribed in the exact cylinder: its facet error is r (1 - cos(pi / segments)).
