@@ -168,7 +168,7 @@ double support(const ShapeEntry& e, const Pose& T, const Vec3& n) {
     case ShapeType::Box: return c + e.half.dot(m.cwiseAbs());
     case ShapeType::Sphere: return c + e.radius;
     case ShapeType::Capsule: return c + e.half_length * std::abs(m.z()) + e.radius;
-    case ShapeType::Cylinder: return c + e.half_length * std::abs(m.z()) + e.radius * std::hypot(m.x(), m.y());
+    case ShapeType::Cylinder: return c + e.half_length * std::abs(m.z()) + e.radius * std::sqrt(m.x() * m.x() + m.y() * m.y());
     case ShapeType::Mesh: {
       const std::size_t n_pts = e.px.size();
       const double* x = e.px.data();
@@ -210,7 +210,7 @@ bool sphereMayTouch(const ShapeEntry& e, const Pose& T_world_shape, const Vec3& 
       return (p - axis_point).squaredNorm() <= (r + e.radius) * (r + e.radius);
     }
     case ShapeType::Cylinder: {
-      const double dr = std::max(std::hypot(p.x(), p.y()) - e.radius, 0.0);
+      const double dr = std::max(std::sqrt(p.x() * p.x() + p.y() * p.y()) - e.radius, 0.0);
       const double dz = std::max(std::abs(p.z()) - e.half_length, 0.0);
       return dr * dr + dz * dz <= r * r;
     }
@@ -230,12 +230,46 @@ double pointShapeDistance(const ShapeEntry& e, const Pose& T_world_shape, const 
       return std::max((p - axis_point).norm() - e.radius, 0.0);
     }
     case ShapeType::Cylinder: {
-      const double dr = std::max(std::hypot(p.x(), p.y()) - e.radius, 0.0);
+      const double dr = std::max(std::sqrt(p.x() * p.x() + p.y() * p.y()) - e.radius, 0.0);
       const double dz = std::max(std::abs(p.z()) - e.half_length, 0.0);
       return std::sqrt(dr * dr + dz * dz);
     }
     default: return 0.0;
   }
+}
+
+// Closest point (world) of the solid primitive at T_world_shape to the point c outside it;
+// false when c is inside (or the shape is a mesh).
+bool closestPointOnPrimitive(const ShapeEntry& e, const Pose& T_world_shape, const Vec3& c, Vec3& out) {
+  const Vec3 p = T_world_shape.linear().transpose() * (c - T_world_shape.translation());
+  Vec3 q;
+  switch (e.type) {
+    case ShapeType::Box: q = p.cwiseMax(-e.half).cwiseMin(e.half); break;
+    case ShapeType::Sphere: {
+      const double n = p.norm();
+      if (!(n > e.radius)) return false;
+      q = p * (e.radius / n);
+      break;
+    }
+    case ShapeType::Capsule: {
+      const Vec3 axis_point(0.0, 0.0, std::clamp(p.z(), -e.half_length, e.half_length));
+      const Vec3 v = p - axis_point;
+      const double n = v.norm();
+      if (!(n > e.radius)) return false;
+      q = axis_point + v * (e.radius / n);
+      break;
+    }
+    case ShapeType::Cylinder: {
+      const double rr = std::sqrt(p.x() * p.x() + p.y() * p.y());
+      const double k = rr > e.radius ? e.radius / rr : 1.0;
+      q = Vec3(p.x() * k, p.y() * k, std::clamp(p.z(), -e.half_length, e.half_length));
+      break;
+    }
+    default: return false;
+  }
+  if (!((p - q).squaredNorm() > 1e-18)) return false;
+  out = T_world_shape * q;
+  return true;
 }
 
 struct Element {
@@ -340,6 +374,7 @@ struct CollisionWorkspace::Impl {
   std::vector<double> delta;
   std::vector<int> near_a, near_b;  ///< coverBound's scratch (reserved)
   std::vector<Vec3> shape_centres;  ///< certifiedPairBound's scratch (reserved)
+  std::vector<Pose> shape_poses;    ///< certifiedPairBound's scratch (reserved)
   std::vector<Vec3> sep;  ///< separating directions (Impl::pair_sep), updated by exact queries
   // MotionRequest::chain: the anchor state's per-pair clearance above the kept distance, the
   // pair displacement bounds summed since, the path's current end.
@@ -401,6 +436,7 @@ void initWorkspace(const ModelImpl& m, WsImpl& w) {
   std::size_t most_shapes = 0;
   for (const Element& e : m.elements) most_shapes = std::max(most_shapes, e.shapes.size());
   w.shape_centres.resize(most_shapes);
+  w.shape_poses.resize(most_shapes);
   w.queue.reserve(256);
   w.certified.reserve(256);
   w.scratch.pairs.reserve(16);
@@ -930,6 +966,13 @@ double certifiedPairBound(const ModelImpl& m, WsImpl& w, int pi, double target, 
         continue;
       }
       const Pose Tb = TB * sb.T_element_shape;
+      // A's bounding sphere against the primitive itself (far tighter than the primitive's
+      // circumsphere for walls and boards): one exact test for all of A's spheres.
+      const double lbe = pointShapeDistance(sb, Tb, ca) - A->bound.radius;
+      if (lbe > target) {
+        lb1 = std::min(lb1, lbe);
+        continue;
+      }
       for (int i = A->sphere_begin; i < A->sphere_end; ++i) {
         ++res.sphere_tests;
         lb1 = std::min(lb1, pointShapeDistance(sb, Tb, w.centres[i]) - m.spheres[i].radius);
@@ -959,12 +1002,18 @@ double certifiedPairBound(const ModelImpl& m, WsImpl& w, int pi, double target, 
   double d = std::numeric_limits<double>::infinity();
   // World centres of B's shape bounds, computed once for all of A's shapes (concave meshes are
   // split into many parts, nearConvexParts).
+  // Kept in A's element frame, where A's shape bounds are given: no transform per A shape.
+  const Pose T_A_B = TA.inverse(Eigen::Isometry) * TB;
   w.shape_centres.resize(std::max(w.shape_centres.size(), nb));
-  for (std::size_t ib = 0; ib < nb; ++ib) w.shape_centres[ib] = TB * EB.shapes[ib].bound.center;
-  const Vec3& cB = w.bound_centres[p.b];
+  w.shape_poses.resize(std::max(w.shape_poses.size(), nb));
+  for (std::size_t ib = 0; ib < nb; ++ib) {
+    w.shape_centres[ib] = T_A_B * EB.shapes[ib].bound.center;
+    if (EB.shapes[ib].type != ShapeType::Mesh) w.shape_poses[ib] = T_A_B * EB.shapes[ib].T_element_shape;
+  }
+  const Vec3 cB = T_A_B * EB.bound.center;
   for (std::size_t ia = 0; ia < EA.shapes.size(); ++ia) {
     const ShapeEntry& sa = EA.shapes[ia];
-    const Vec3 ca = TA * sa.bound.center;
+    const Vec3& ca = sa.bound.center;
     // B's element bound contains all of B (its sphere cover does): one test for all B's shapes.
     const double lba = (ca - cB).norm() - sa.bound.radius - EB.bound.radius;
     if (lba > target) {
@@ -975,7 +1024,10 @@ double certifiedPairBound(const ModelImpl& m, WsImpl& w, int pi, double target, 
     bool have_ta = false;
     for (std::size_t ib = 0; ib < nb; ++ib) {
       const ShapeEntry& sb = EB.shapes[ib];
-      const double lbs = (ca - w.shape_centres[ib]).norm() - sa.bound.radius - sb.bound.radius;
+      double lbs = (ca - w.shape_centres[ib]).norm() - sa.bound.radius - sb.bound.radius;
+      // A primitive: the exact distance from sa's bounding sphere (A's frame) to it.
+      if (lbs <= target && sb.type != ShapeType::Mesh)
+        lbs = std::max(lbs, pointShapeDistance(sb, w.shape_poses[ib], ca) - sa.bound.radius);
       if (lbs > target) {
         d = std::min(d, lbs);
         continue;
@@ -995,6 +1047,33 @@ double certifiedPairBound(const ModelImpl& m, WsImpl& w, int pi, double target, 
       if (enough(kept)) {
         d = std::min(d, kept);
         continue;
+      }
+      // A mesh and a primitive: the direction from the mesh part's bound centre to its closest
+      // point on the primitive (a wall's normal, for one) is often the separating one, and far
+      // cheaper to try than GJK.
+      if ((sa.type == ShapeType::Mesh) != (sb.type == ShapeType::Mesh)) {
+        Vec3 from, to;
+        bool ok;
+        if (sb.type != ShapeType::Mesh) {
+          from = TA * ca;
+          ok = closestPointOnPrimitive(sb, Tb, from, to);
+        } else {
+          to = TB * sb.bound.center;
+          ok = closestPointOnPrimitive(sa, Ta, to, from);
+        }
+        if (ok) {
+          ++res.sphere_tests;
+          const Vec3 n = (to - from).normalized();
+          const double gap = separatingGap(sa, Ta, sb, Tb, n);
+          if (gap > kept) {
+            kept = gap;
+            dir = Ta.linear().transpose() * n;
+          }
+          if (enough(kept)) {
+            d = std::min(d, kept);
+            continue;
+          }
+        }
       }
       if (sa.hull != sa.geom || sb.hull != sb.geom) {
         // A fresh direction from FCL's GJK on the convex hulls (cheap next to the meshes' BVH
