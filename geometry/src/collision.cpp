@@ -6,6 +6,9 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <map>
+#include <memory>
+#include <mutex>
 #include <stdexcept>
 #include <unordered_map>
 
@@ -1281,6 +1284,32 @@ bool nameMatches(const std::string& pattern, const std::string& element) {
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
+// A mesh's near-convex parts as shape entries in the mesh's own frame (geometry, BVH and hull
+// built once per mesh in the process: models of the same robot share them; FCL's geometries
+// are only read by queries). Keyed by the mesh object, which loadMesh's cache reuses.
+std::shared_ptr<const std::vector<ShapeEntry>> meshPartEntries(const std::shared_ptr<const TriangleMesh>& mesh) {
+  struct Cached {
+    std::weak_ptr<const TriangleMesh> mesh;
+    std::shared_ptr<const std::vector<ShapeEntry>> parts;
+  };
+  static std::mutex mutex;
+  static std::map<const TriangleMesh*, Cached> cache;
+  {
+    const std::lock_guard<std::mutex> lock(mutex);
+    if (const auto it = cache.find(mesh.get()); it != cache.end() && it->second.mesh.lock() == mesh)
+      return it->second.parts;
+  }
+  auto parts = std::make_shared<std::vector<ShapeEntry>>();
+  for (TriangleMesh& part : nearConvexParts(*mesh, kNearConvex)) {
+    Shape ps = Shape::fromMesh(std::make_shared<const TriangleMesh>(std::move(part)));
+    parts->push_back(makeShapeEntry(ps));
+  }
+  const std::lock_guard<std::mutex> lock(mutex);
+  for (auto it = cache.begin(); it != cache.end();) it = it->second.mesh.expired() ? cache.erase(it) : std::next(it);
+  cache[mesh.get()] = Cached{mesh, parts};
+  return parts;
+}
+
 CollisionModel::CollisionModel(const CollisionScene& scene, const std::string& source) : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
   auto addElement = [&](Element el, const std::vector<Shape>& shapes, const std::vector<BoundingSphere>& spheres) {
@@ -1299,10 +1328,11 @@ CollisionModel::CollisionModel(const CollisionScene& scene, const std::string& s
       if (s.type == ShapeType::Mesh && s.mesh) {
         // Concave meshes become near-convex parts (the same triangles): the hull-based levels
         // of the certified check then stay tight, and the exact level queries smaller BVHs.
-        for (TriangleMesh& part : nearConvexParts(*s.mesh, kNearConvex)) {
-          Shape ps = s;
-          ps.mesh = std::make_shared<const TriangleMesh>(std::move(part));
-          el.shapes.push_back(makeShapeEntry(ps));
+        for (const ShapeEntry& part : *meshPartEntries(s.mesh)) {
+          ShapeEntry e = part;
+          e.T_element_shape = s.T_frame_shape;
+          e.bound.center = s.T_frame_shape * part.bound.center;
+          el.shapes.push_back(std::move(e));
         }
       } else {
         el.shapes.push_back(makeShapeEntry(s));

@@ -13,6 +13,10 @@
 #include <cstdint>
 #include <cstring>
 #include <fstream>
+#include <tuple>
+#include <mutex>
+#include <filesystem>
+#include <deque>
 #include <cstdlib>
 #include <map>
 #include <sstream>
@@ -204,8 +208,70 @@ void precheckObj(const std::string& path, const std::string& text) {
 
 }  // namespace
 
+namespace {
+
+std::shared_ptr<const TriangleMesh> loadMeshFromFile(const std::string& path, const MeshLoadOptions& options,
+                                                     MeshInfo* info_out);
+
+// Meshes already loaded in this process, by path, file size and modification time (so an
+// edited file is read again) and options. Robot files name the same meshes again and again (a
+// benchmark loads the robot once per problem), and assimp 5.2's OBJ importer spends ~50 ms on
+// even a 200-triangle file (it clears a 16 MB line buffer per file).
+struct MeshCacheKey {
+  std::string path;
+  std::uintmax_t size;
+  std::filesystem::file_time_type mtime;
+  std::array<double, 4> scale_units;
+  bool allow_non_manifold, require_closed;
+  bool operator<(const MeshCacheKey& o) const {
+    return std::tie(path, size, mtime, scale_units, allow_non_manifold, require_closed) <
+           std::tie(o.path, o.size, o.mtime, o.scale_units, o.allow_non_manifold, o.require_closed);
+  }
+};
+struct MeshCacheEntry {
+  std::shared_ptr<const TriangleMesh> mesh;
+  MeshInfo info;
+};
+constexpr std::size_t kMeshCacheEntries = 256;  // oldest dropped beyond (files, not bytes)
+
+}  // namespace
+
 std::shared_ptr<const TriangleMesh> loadMesh(const std::string& path, const MeshLoadOptions& options,
                                              MeshInfo* info_out) {
+  std::error_code ec_size, ec_time;
+  const std::uintmax_t size = std::filesystem::file_size(path, ec_size);
+  const auto mtime = std::filesystem::last_write_time(path, ec_time);
+  if (ec_size || ec_time || std::filesystem::is_directory(path)) return loadMeshFromFile(path, options, info_out);
+  const MeshCacheKey key{path, size, mtime, {options.scale.x(), options.scale.y(), options.scale.z(), options.units},
+                         options.allow_non_manifold, options.require_closed};
+  static std::mutex mutex;
+  static std::map<MeshCacheKey, MeshCacheEntry> cache;
+  static std::deque<MeshCacheKey> order;
+  {
+    const std::lock_guard<std::mutex> lock(mutex);
+    if (const auto it = cache.find(key); it != cache.end()) {
+      if (info_out) *info_out = it->second.info;
+      return it->second.mesh;
+    }
+  }
+  MeshInfo info;
+  auto mesh = loadMeshFromFile(path, options, &info);  // throws for bad files: never cached
+  const std::lock_guard<std::mutex> lock(mutex);
+  if (cache.emplace(key, MeshCacheEntry{mesh, info}).second) {
+    order.push_back(key);
+    if (order.size() > kMeshCacheEntries) {
+      cache.erase(order.front());
+      order.pop_front();
+    }
+  }
+  if (info_out) *info_out = info;
+  return mesh;
+}
+
+namespace {
+
+std::shared_ptr<const TriangleMesh> loadMeshFromFile(const std::string& path, const MeshLoadOptions& options,
+                                                     MeshInfo* info_out) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) throw ModelError(path + ": is a directory; expected a mesh file");
   if (!std::ifstream(path).good()) throw ModelError(path + ": mesh file not found or not readable");
@@ -268,6 +334,8 @@ std::shared_ptr<const TriangleMesh> loadMesh(const std::string& path, const Mesh
   if (info_out) *info_out = info;
   return mesh;
 }
+
+}  // namespace
 
 namespace {
 
