@@ -12,6 +12,8 @@
 #include <vector>
 
 #include "coplan/geometry/robot_model.hpp"
+#include "coplan/geometry/scene.hpp"
+#include "coplan/planner/verification.hpp"
 
 namespace CLI {
 class App;
@@ -81,6 +83,7 @@ struct PlanAndVerifyArgs {
   bool no_retime = false;
   std::string out;                     ///< empty: coplan-out
   bool plot = false;
+  bool view = false;                   ///< also write DIR/view.html
 };
 /// Exit code 0 verified, 1 infeasible even after retiming, 3 no path, 2 bad input.
 int runPlanAndVerify(const PlanAndVerifyArgs& args);
@@ -93,6 +96,24 @@ struct VerifyArgs {
 };
 /// Exit code 0 verified, 1 not verified, 2 bad input.
 int runVerify(const VerifyArgs& args);
+
+/// A trajectory CSV verified against a scene as `coplan verify` does (docs/cli.md §verify).
+struct VerifiedCsv {
+  planner::VerificationReport report;
+  std::size_t rows = 0;
+  double duration = 0.0;     ///< s, last row's t minus the first's (the report's times start at 0)
+  double sample_rate = 0.0;  ///< Hz, output rate of report.samples
+  bool carried = false;      ///< cooperative load split
+  std::string interpolation;
+  std::string load_message;  ///< "" unless the grasps cannot produce the object's wrench
+};
+/// Reads `path` (UsageError naming file, line and column), calls `before_verification` (e.g.
+/// to check an output directory), then verifies.
+VerifiedCsv verifyTrajectoryFile(const Scene& scene, const CollisionModel& model, const std::string& path,
+                                 std::optional<double> sample_rate, const std::function<void()>& before_verification = {});
+
+/// `coplan view` (view.cpp): adds the subcommand; `run` executes it once parsed.
+CLI::App* addViewCommand(CLI::App& app, std::function<int()>& run);
 
 /// `coplan import-moveit` (import_moveit.cpp) and `coplan benchmark` (benchmark.cpp): add the
 /// subcommand to `app` and set `run` to the function that executes it once parsed.

@@ -171,6 +171,7 @@ int run(int argc, char** argv) {
   pv->add_flag("--no-retime", pv_args.no_retime, "Do not slow a failing trajectory down");
   pv->add_option("--out", pv_args.out, "Output directory (default coplan-out)")->type_name("DIR");
   pv->add_flag("--plot", pv_args.plot, "Also render PNG figures into DIR with gnuplot (if on PATH)");
+  pv->add_flag("--view", pv_args.view, "Also write DIR/view.html, a self-contained 3-D view of the motion (three.js)");
 
   VerifyArgs verify_args;
   double verify_rate = 0.0;
@@ -194,6 +195,8 @@ int run(int argc, char** argv) {
   auto* import_moveit = addImportMoveItCommand(app, import_run);
   auto* bench = addBenchmarkCommand(app, bench_run);
   auto* import_urdf = addImportUrdfCommand(app, urdf_run);
+  std::function<int()> view_run;
+  auto* view = addViewCommand(app, view_run);
 
   const auto subs = app.get_subcommands([](const CLI::App*) { return true; });
   const bool known = argc > 1 && std::any_of(subs.begin(), subs.end(), [&](const CLI::App* s) {
@@ -228,6 +231,7 @@ int run(int argc, char** argv) {
   }
   if (import_moveit->parsed()) return import_run();
   if (import_urdf->parsed()) return urdf_run();
+  if (view->parsed()) return view_run();
   if (planners->parsed()) return planners_run();
   if (bench->parsed()) return bench_run();
   if (verify->parsed()) {

@@ -263,7 +263,8 @@ std::string errnoText() { return std::strerror(errno); }
 const std::vector<std::string>& outputFileNames() {
   static const std::vector<std::string> names = {
       "trajectory.csv", "torques.csv", "object.csv",        "report.json",   "grasp_path.csv", "plots.gp",
-      "positions.png",  "velocities.png", "accelerations.png", "torques.png", "grasp_path.png"};
+      "positions.png",  "velocities.png", "accelerations.png", "torques.png", "grasp_path.png",
+      "view.html"};
   return names;
 }
 

@@ -21,6 +21,7 @@
 #include "format.hpp"
 #include "outputs.hpp"
 #include "parse.hpp"
+#include "viewer.hpp"
 
 namespace coplan::cli {
 
@@ -154,6 +155,7 @@ int runCooperative(const PlanAndVerifyArgs& args, const Scene& scene, const Coll
   }
   const std::vector<ObjectCarrier>& carriers = scene.object->carriers;  // same order as req.carriers
   OutputDir out(args.out.empty() ? "coplan-out" : args.out);  // checked (and parents made) before planning
+  const std::string three = args.view ? threeDir() : std::string();  // --view: three.js found before planning
   const std::string& dir = out.target();
 
   std::cerr << "coplan: cooperative planning of '" << scene.object->name << "' (" << carriers.size()
@@ -282,10 +284,14 @@ int runCooperative(const PlanAndVerifyArgs& args, const Scene& scene, const Coll
   out.write("torques.csv", torquesCsv(model, res.report.samples, wrench_names, &res.grasp_wrench));
   out.write("object.csv", seriesCsv(t, {"x", "y", "z", "qw", "qx", "qy", "qz"}, pose));
   out.write("report.json", prettyJson(utf8Clean(j)));
+  if (args.view)
+    out.write("view.html", viewHtml(scene, model, res.report.samples, &res.report,
+                                    viewText(scene, model, req.planner, res.report, duration, res.retime_factor), three));
   const bool plotted = args.plot && out.plot(model, res.report.samples);
   out.commit();
   if (plotted) text += summaryLine("figures", dir + "/*.png");
-  text += summaryLine("output", dir + "/ (trajectory.csv, torques.csv, object.csv, report.json)");
+  text += summaryLine("output", dir + "/ (trajectory.csv, torques.csv, object.csv, report.json" +
+                                          (args.view ? ", view.html)" : ")"));
   writeStdout(text);
   return code;
 }
@@ -327,6 +333,7 @@ int runPlanAndVerify(const PlanAndVerifyArgs& args) {
   }
 
   OutputDir out(args.out.empty() ? "coplan-out" : args.out);  // checked (and parents made) before planning
+  const std::string three = args.view ? threeDir() : std::string();  // --view: three.js found before planning
   const std::string& dir = out.target();
   std::cerr << "coplan: planning with " << pr.planner << " (time limit " << formatShort(pr.time_limit) << " s, seed "
             << pr.seed << "), then the " << (args.time_law.empty() ? task.time_law.name : args.time_law) << " time law ("
@@ -411,10 +418,15 @@ int runPlanAndVerify(const PlanAndVerifyArgs& args) {
   out.write("trajectory.csv", trajectoryCsv(model, res.report.samples));
   out.write("torques.csv", torquesCsv(model, res.report.samples));
   out.write("report.json", prettyJson(utf8Clean(j)));
+  if (args.view)
+    out.write("view.html", viewHtml(scene, model, res.report.samples, &res.report,
+                                    viewText(scene, model, pr.planner, res.report, res.trajectory.duration(),
+                                             res.retime_factor),
+                                    three));
   const bool plotted = args.plot && out.plot(model, res.report.samples);
   out.commit();
   if (plotted) text += summaryLine("figures", dir + "/*.png");
-  text += summaryLine("output", dir + "/ (trajectory.csv, torques.csv, report.json)");
+  text += summaryLine("output", dir + "/ (trajectory.csv, torques.csv, report.json" + (args.view ? ", view.html)" : ")"));
   (void)wall;
   writeStdout(text);
   return code;
@@ -625,12 +637,10 @@ void evaluateTable(const TrajectoryTable& tab, double tt, Eigen::Ref<VecX> q, Ei
 
 }  // namespace
 
-int runVerify(const VerifyArgs& args) {
-  const Scene scene = loadScene(args.scene);
-  const CollisionModel model(scene.collision, scene.source);
-  const TrajectoryTable tab = readTrajectoryCsv(args.trajectory, model);
-  std::unique_ptr<OutputDir> out;
-  if (!args.out.empty()) out = std::make_unique<OutputDir>(args.out);  // checked before the verification
+VerifiedCsv verifyTrajectoryFile(const Scene& scene, const CollisionModel& model, const std::string& path,
+                                 std::optional<double> sample_rate, const std::function<void()>& before_verification) {
+  const TrajectoryTable tab = readTrajectoryCsv(path, model);
+  if (before_verification) before_verification();
   // Dynamics: the scene's payload, or for a cooperative scene the object's load split between
   // its carriers as plan-and-verify does (minimum norm), the object's motion from the robots.
   std::unique_ptr<InverseDynamics> dynamics;
@@ -650,42 +660,60 @@ int runVerify(const VerifyArgs& args) {
   } catch (const std::invalid_argument& e) {
     throw UsageError(e.what());
   }
-  opt.sample_rate = args.sample_rate ? *args.sample_rate : scene.task.time_law.sample_rate;
+  opt.sample_rate = sample_rate ? *sample_rate : scene.task.time_law.sample_rate;
   // Time starts at the first row (t0 subtracted); every row is a checked state.
   const double t0 = tab.t.front(), duration = tab.t.back() - t0;
   for (const double t : tab.t) opt.check_times.push_back(t - t0);
   try {
     opt.validate();
   } catch (const std::invalid_argument& e) {
-    throw UsageError((args.sample_rate ? std::string("--sample-rate: ") : args.scene + ": task.time_law.sample_rate: ") +
+    throw UsageError((sample_rate ? std::string("--sample-rate: ") : scene.source + ": task.time_law.sample_rate: ") +
                      e.what());
   }
   const TrajectorySampler sampler = [&](double t, Eigen::Ref<VecX> q, Eigen::Ref<VecX> qd, Eigen::Ref<VecX> qdd) {
     evaluateTable(tab, t + t0, q, qd, qdd);
   };
-  VerificationReport rep;
+  VerifiedCsv v;
   try {
-    rep = verify(model, dynamics.get(), sampler, duration, opt);
+    v.report = verify(model, dynamics.get(), sampler, duration, opt);
   } catch (const std::invalid_argument& e) {
-    throw UsageError(args.trajectory + ": " + e.what());
+    throw UsageError(path + ": " + e.what());
   }
-  std::string load_message;
+  v.rows = tab.t.size();
+  v.duration = duration;
+  v.sample_rate = opt.sample_rate;
+  v.carried = carried != nullptr;
+  v.interpolation = tab.has_qdd ? "cubic Hermite on q, qd; qdd linear between rows"
+                    : tab.has_qd ? "cubic Hermite on q, qd; qdd from central differences of qd, linear between rows"
+                                 : "cubic spline on q, C2, clamped at rest; qd, qdd its derivatives";
   if (carried && carried->unproducible()) {
     const auto& [tu, status] = *carried->unproducible();
-    load_message = "the grasps cannot produce the object's wrench at t = " + formatShort(tu, 6) +
-                   " s (load distribution " + dynamics::toString(status) + ")";
+    v.load_message = "the grasps cannot produce the object's wrench at t = " + formatShort(tu, 6) +
+                     " s (load distribution " + dynamics::toString(status) + ")";
   }
+  return v;
+}
+
+int runVerify(const VerifyArgs& args) {
+  const Scene scene = loadScene(args.scene);
+  const CollisionModel model(scene.collision, scene.source);
+  std::unique_ptr<OutputDir> out;
+  const VerifiedCsv v = verifyTrajectoryFile(scene, model, args.trajectory, args.sample_rate, [&] {
+    if (!args.out.empty()) out = std::make_unique<OutputDir>(args.out);  // checked before the verification
+  });
+  const VerificationReport& rep = v.report;
+  const std::string& load_message = v.load_message;
   const bool ok = rep.verified() && load_message.empty();
   const int code = ok ? kSuccess : kNegativeOutcome;
 
   std::string text = "scene: " + scene.source + "\ntrajectory: " + args.trajectory + "\n";
   text += summaryLine("status", std::string(ok ? "verified" : "not verified") + " (exit code " +
                                     std::to_string(code) + ")");
-  text += summaryLine("duration", formatShort(duration, 6) + " s (" + std::to_string(tab.t.size()) + " rows, " +
+  text += summaryLine("duration", formatShort(v.duration, 6) + " s (" + std::to_string(v.rows) + " rows, " +
                                       std::to_string(rep.sample_count) + " samples, " +
                                       std::to_string(rep.checked_states) + " states checked at " +
                                       formatShort(rep.check_rate) + " Hz)");
-  if (carried) text += summaryLine("load", "object '" + scene.object->name + "' split between its carriers (minimum norm)");
+  if (v.carried) text += summaryLine("load", "object '" + scene.object->name + "' split between its carriers (minimum norm)");
   text += verificationSummary(model, rep);
   if (!load_message.empty()) text += summaryLine("message", load_message);
   if (out) {
@@ -694,14 +722,12 @@ int runVerify(const VerifyArgs& args) {
     j["exit_code"] = code;
     j["scene"] = scene.source;
     j["trajectory"] = args.trajectory;
-    j["rows"] = tab.t.size();
-    j["interpolation"] = tab.has_qdd ? "cubic Hermite on q, qd; qdd linear between rows"
-                         : tab.has_qd ? "cubic Hermite on q, qd; qdd from central differences of qd, linear between rows"
-                                      : "cubic spline on q, C2, clamped at rest; qd, qdd its derivatives";
-    j["sample_rate"] = opt.sample_rate;
-    j["load_distribution"] = carried ? ordered_json("minimum-norm") : ordered_json(nullptr);
+    j["rows"] = v.rows;
+    j["interpolation"] = v.interpolation;
+    j["sample_rate"] = v.sample_rate;
+    j["load_distribution"] = v.carried ? ordered_json("minimum-norm") : ordered_json(nullptr);
     j["times"] = {{"verification", rep.time}};
-    j["duration"] = duration;
+    j["duration"] = v.duration;
     j["verification"] = verificationJson(model, rep);
     j["verdict"] = toString(rep.verdict);
     j["message"] = load_message;

@@ -18,7 +18,7 @@ add_library(coplan_geometry
   src/urdf_import.cpp
   ${COPLAN_EMBEDDED})
 # Collision layer (shapes, meshes, bounding spheres, FCL world); sources appear as they land.
-foreach(src shapes mesh bounding_spheres collision scene moveit_import)
+foreach(src shapes mesh bounding_spheres collision scene moveit_import three_export)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/${src}.cpp)
     target_sources(coplan_geometry PRIVATE src/${src}.cpp)
     set(COPLAN_HAS_COLLISION ON)
@@ -32,6 +32,9 @@ target_include_directories(coplan_geometry PUBLIC
 target_link_libraries(coplan_geometry PUBLIC Eigen3::Eigen PRIVATE yaml-cpp fcl assimp::assimp)
 # URDF import (urdf_import.cpp): urdfdom and tinyxml2 (SRDF), private; no header of theirs is public.
 target_link_libraries(coplan_geometry PRIVATE urdfdom::urdfdom_model tinyxml2::tinyxml2)
+# three.js JSON export (three_export.cpp): nlohmann-json, header only, private.
+find_package(nlohmann_json 3 REQUIRED)
+target_link_libraries(coplan_geometry PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
 target_compile_features(coplan_geometry PUBLIC cxx_std_17)
 # Eigen's alignment is part of coplan's ABI, and its defaults follow the SIMD flags (16 bytes
 # with SSE2, 32 with AVX, 64 with AVX-512): EIGEN_MAX_ALIGN_BYTES sets the layout of Pose (a
