@@ -37,3 +37,14 @@ target_compile_definitions(test_errors PRIVATE
   COPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_errors coplan)
 gtest_discover_tests(test_errors TEST_PREFIX "cli." DISCOVERY_TIMEOUT 60)
+
+# view.html in headless Chromium (issue 12): tests/viewer/drive_view.cjs with playwright-core
+# from scripts/viewer; skipped when chromium is not installed.
+add_executable(test_view test_view.cpp)
+target_link_libraries(test_view PRIVATE coplan::geometry nlohmann_json::nlohmann_json GTest::gtest_main)
+target_compile_definitions(test_view PRIVATE
+  COPLAN_EXE="$<TARGET_FILE:coplan>"
+  COPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  COPLAN_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+add_dependencies(test_view coplan)
+gtest_discover_tests(test_view TEST_PREFIX "cli." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
