@@ -264,7 +264,7 @@ const std::vector<std::string>& outputFileNames() {
   static const std::vector<std::string> names = {
       "trajectory.csv", "torques.csv", "object.csv",        "report.json",   "grasp_path.csv", "plots.gp",
       "positions.png",  "velocities.png", "accelerations.png", "torques.png", "grasp_path.png",
-      "view.html"};
+      "normalised.png", "view.html"};
   return names;
 }
 
@@ -352,7 +352,9 @@ void OutputDir::write(const std::string& name, const std::string& content) {
   writeFileAtomically(tmp_ + "/" + name, content);
 }
 
-bool OutputDir::plot(const CollisionModel& model, const Samples& s) { return plotOutputs(tmp_, model, s); }
+bool OutputDir::plot(const CollisionModel& model, const Samples& s, const PlotInfo& info) {
+  return plotOutputs(tmp_, model, s, info);
+}
 
 void OutputDir::commit() {
   if (committed_) return;
@@ -474,12 +476,138 @@ std::string gnuplotString(const std::string& s) {
   return q + "'";
 }
 
-bool plotOutputs(const std::string& dir, const CollisionModel& model, const Samples& s) {
+namespace {
+
+// Colours by joint index (the same joint number has the same colour in every figure), line
+// styles by robot; red is kept for the limits.
+const char* const kJointColours[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b",
+                                     "#e377c2", "#17becf", "#bcbd22", "#7f7f7f", "#393b79"};
+const char* const kRobotColours[] = {"#e8833a", "#3a7be8", "#8a5cc9", "#2aa198"};  // as in view.html
+constexpr const char* kLimitColour = "'#d00000'";
+constexpr const char* kBeyondColour = "'#f9dede'";
+// A ratio above this is a violation: the verification's default tolerance (VerifyOptions).
+constexpr double kRatioTolerance = 1.0 + 1e-6;
+
+std::string jointColour(int j) { return gnuplotString(kJointColours[j % 10]); }
+std::string robotColour(int i) { return gnuplotString(kRobotColours[i % 4]); }
+std::string robotDash(int i) { return std::to_string(1 + i % 5); }
+std::string num(double x) { return formatFull(x); }
+std::string col(int c) { return "column(" + std::to_string(c) + ")"; }
+
+enum Kind { kPosition, kVelocity, kAcceleration, kTorque };
+
+struct Quantity {
+  Kind kind;
+  const char* png;
+  const char* what;    // figure heading
+  const char* ratio;   // the panel's peak ratio, in words
+};
+
+const Quantity kQuantities[] = {
+    {kPosition, "positions.png", "joint positions q", "|q - centre| / half range"},
+    {kVelocity, "velocities.png", "joint velocities qd", "|qd| / v_max"},
+    {kAcceleration, "accelerations.png", "joint accelerations qdd", "|qdd| / a_max (d_max when braking)"},
+    {kTorque, "torques.png", "joint torques (forces for prismatic joints)", "|tau| / tau_max"},
+};
+
+const char* unit(Kind k, bool prismatic) {
+  switch (k) {
+    case kPosition: return prismatic ? "m" : "rad";
+    case kVelocity: return prismatic ? "m/s" : "rad/s";
+    case kAcceleration: return prismatic ? "m/s^2" : "rad/s^2";
+    case kTorque: return prismatic ? "N" : "N m";
+  }
+  return "";
+}
+
+// Column (1-based) of robot i's joint j: trajectory.csv has t, then per robot n q, n qd, n qdd;
+// torques.csv has t, then the stacked tau.
+int column(const CollisionModel& m, int i, int j, Kind k) {
+  if (k == kTorque) return 2 + m.robotOffset(i) + j;
+  int c = 2;
+  for (int r = 0; r < i; ++r) c += 3 * m.robot(r).dof();
+  return c + static_cast<int>(k) * m.robot(i).dof() + j;
+}
+
+// |x| / x_max at one sample (the verification's rule for the acceleration: d_max when braking).
+double ratioAt(Kind k, const JointLimits& l, double q, double qd, double qdd, double tau) {
+  switch (k) {
+    case kPosition: {
+      const double half = 0.5 * (l.q_max - l.q_min);
+      return half > 0 ? std::abs(q - 0.5 * (l.q_max + l.q_min)) / half : 0.0;
+    }
+    case kVelocity: return l.v_max > 0 ? std::abs(qd) / l.v_max : 0.0;
+    case kAcceleration: {
+      const double lim = (qd * qdd < 0.0 && l.d_max > 0.0) ? l.d_max : l.a_max;
+      return lim > 0 ? std::abs(qdd) / lim : 0.0;
+    }
+    case kTorque: return l.effort_max > 0 ? std::abs(tau) / l.effort_max : 0.0;
+  }
+  return 0.0;
+}
+
+// The same ratio as a gnuplot expression of the CSV's columns.
+std::string ratioExpr(const CollisionModel& m, int i, int j, Kind k, const JointLimits& l) {
+  const std::string x = col(column(m, i, j, k));
+  switch (k) {
+    case kPosition:
+      return "abs(" + x + " - " + num(0.5 * (l.q_max + l.q_min)) + ") / " + num(0.5 * (l.q_max - l.q_min));
+    case kVelocity: return "abs(" + x + ") / " + num(l.v_max);
+    case kAcceleration: {
+      const std::string v = col(column(m, i, j, kVelocity));
+      if (!(l.d_max > 0.0) || l.d_max == l.a_max) return "abs(" + x + ") / " + num(l.a_max);
+      return "(" + v + " * " + x + " < 0 ? abs(" + x + ") / " + num(l.d_max) + " : abs(" + x + ") / " + num(l.a_max) + ")";
+    }
+    case kTorque: return "abs(" + x + ") / " + num(l.effort_max);
+  }
+  return "0";
+}
+
+struct Box2 {
+  double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
+  void add(const Vec3& p) {
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = std::min(lo[a], p[a]);
+      hi[a] = std::max(hi[a], p[a]);
+    }
+  }
+  bool empty() const { return lo[0] > hi[0]; }
+};
+
+// World-axis bounding box of a shape (conservative for cylinders and capsules).
+Box2 shapeBox(const Shape& s, const Pose& T_world_owner) {
+  const Pose T = T_world_owner * s.T_frame_shape;
+  Box2 b;
+  switch (s.type) {
+    case ShapeType::Box:
+      for (int c = 0; c < 8; ++c)
+        b.add(T * Vec3((c & 1 ? 0.5 : -0.5) * s.size.x(), (c & 2 ? 0.5 : -0.5) * s.size.y(),
+                       (c & 4 ? 0.5 : -0.5) * s.size.z()));
+      break;
+    case ShapeType::Mesh:
+      for (const Vec3& v : s.mesh->vertices) b.add(T * v);
+      break;
+    default: {  // sphere, cylinder, capsule: the axis end points grown by the radius
+      const double h = s.type == ShapeType::Capsule ? 0.5 * s.length + s.radius
+                       : s.type == ShapeType::Cylinder ? 0.5 * s.length
+                                                        : 0.0;
+      for (const double z : {-h, h})
+        for (int c = 0; c < 8; ++c)
+          b.add(T * Vec3(0, 0, z) + s.radius * Vec3(c & 1 ? 1 : -1, c & 2 ? 1 : -1, c & 4 ? 1 : -1));
+    }
+  }
+  return b;
+}
+
+}  // namespace
+
+bool plotOutputs(const std::string& dir, const CollisionModel& model, const Samples& s, const PlotInfo& info) {
   const std::string gnuplot = findOnPath("gnuplot");
   if (gnuplot.empty()) {
     std::cerr << "coplan: warning: --plot: gnuplot not found on PATH; no figures written\n";
     return false;
   }
+  if (s.t.empty()) return false;
   // Grasp-point path by forward kinematics at every sample (world frame, m).
   std::string grasp = "t";
   for (int i = 0; i < model.robotCount(); ++i)
@@ -487,54 +615,170 @@ bool plotOutputs(const std::string& dir, const CollisionModel& model, const Samp
   grasp += "\n";
   std::vector<KinematicsWorkspace> ws;
   for (int i = 0; i < model.robotCount(); ++i) ws.emplace_back(model.robot(i));
+  Box2 path_box;
   for (std::size_t k = 0; k < s.t.size(); ++k) {
     grasp += formatFull(s.t[k]);
     for (int i = 0; i < model.robotCount(); ++i) {
       const VecX q = s.q.col(static_cast<Eigen::Index>(k)).segment(model.robotOffset(i), model.robot(i).dof());
       const Vec3 p = toolPose(model.robot(i), ws[static_cast<std::size_t>(i)], q).translation();
+      path_box.add(p);
       for (int a = 0; a < 3; ++a) grasp += "," + formatFull(p[a]);
     }
     grasp += "\n";
   }
   writeFileAtomically(dir + "/grasp_path.csv", grasp);
 
-  // Column c of trajectory.csv (1-based): t, then per robot n q, n qd, n qdd. Every string is
-  // single-quoted (gnuplotString): file names relative to `dir`, gnuplot's working directory.
-  std::string gp = "set terminal pngcairo noenhanced size 1000,600\nset datafile separator ','\nset key outside right\n"
-                   "set grid\nset xlabel 't (s)'\n";
-  auto plotFigure = [&](const std::string& png, const std::string& file, const std::string& ylabel, int block,
-                        int blocks, bool limits) {
-    gp += "set output " + gnuplotString(png) + "\nset ylabel " + gnuplotString(ylabel) + "\nplot ";
-    bool first = true;
-    int col = 2;
+  // Every string is single-quoted (gnuplotString): file names relative to `dir`, gnuplot's
+  // working directory; "\n" (double-quoted) is the script's own line break in titles.
+  // The figures' title lines as one gnuplot string expression: 'line' . "\n" . 'line' ...
+  std::string title;
+  for (const std::string& line : info.title) title += (title.empty() ? "" : ".\"\\n\".") + gnuplotString(line);
+  if (title.empty()) title = "'coplan'";
+  const double t0 = s.t.front(), t1 = s.t.back() > s.t.front() ? s.t.back() : s.t.front() + 1.0;
+  const int n = model.dof();
+  const int cols = n <= 8 ? 2 : n <= 12 ? 3 : 4;
+  const int rows = (n + cols - 1) / cols;
+  std::string gp = "set encoding utf8\nset datafile separator ','\nset grid\nset border lw 1\n";
+  auto terminal = [&](const std::string& png, int w, int h) {
+    gp += "set terminal pngcairo noenhanced size " + std::to_string(w) + "," + std::to_string(h) +
+          " font 'sans,10'\nset output " + gnuplotString(png) + "\n";
+  };
+
+  // One figure per quantity, one panel per joint: the curve, the limits, the region beyond.
+  for (const Quantity& qt : kQuantities) {
+    terminal(qt.png, 560 * cols, 90 + 230 * rows);
+    gp += "set multiplot layout " + std::to_string(rows) + "," + std::to_string(cols) + " title " + title +
+          ".\"\\n\"." +
+          gnuplotString(std::string(qt.what) + "; red: limits, shaded: beyond them; panel title: peak " + qt.ratio) +
+          " font 'sans,11'\n";
+    gp += "set key off\nset xlabel 't (s)'\nset xrange [" + num(t0) + ":" + num(t1) + "]\n";
     for (int i = 0; i < model.robotCount(); ++i) {
       const RobotModel& m = model.robot(i);
       for (int j = 0; j < m.dof(); ++j) {
-        const int c = col + block * m.dof() + j;
-        gp += std::string(first ? "" : ", ") + gnuplotString(file) + " every ::1 using 1:" + std::to_string(c) +
-              " with lines title " + gnuplotString(model.robotName(i) + "/" + m.joints[static_cast<std::size_t>(j)].name);
-        first = false;
-        if (limits) {
-          const double lim = m.joints[static_cast<std::size_t>(j)].limits.effort_max;
-          gp += ", " + formatFull(lim) + " with lines dashtype 2 linecolor " + std::to_string(j + 1) +
-                " notitle, " + formatFull(-lim) + " with lines dashtype 2 linecolor " + std::to_string(j + 1) +
-                " notitle";
+        const Joint& jt = m.joints[static_cast<std::size_t>(j)];
+        const JointLimits& l = jt.limits;
+        const int r = model.robotOffset(i) + j;
+        double lo = 0, hi = 0, lo2 = 0, hi2 = 0;  // limits; lo2/hi2: d_max when it differs
+        switch (qt.kind) {
+          case kPosition: lo = l.q_min, hi = l.q_max; break;
+          case kVelocity: lo = -l.v_max, hi = l.v_max; break;
+          case kAcceleration:
+            lo = -l.a_max, hi = l.a_max;
+            if (l.d_max > 0 && l.d_max != l.a_max) lo2 = -l.d_max, hi2 = l.d_max;
+            break;
+          case kTorque: lo = -l.effort_max, hi = l.effort_max; break;
         }
+        double peak = 0, peak_t = t0, dmin = lo, dmax = hi;
+        const MatX& x = qt.kind == kPosition ? s.q : qt.kind == kVelocity ? s.qd : qt.kind == kAcceleration ? s.qdd : s.tau;
+        for (std::size_t k = 0; k < s.t.size(); ++k) {
+          const Eigen::Index c = static_cast<Eigen::Index>(k);
+          const double tau = s.tau.rows() > r && s.tau.cols() > c ? s.tau(r, c) : 0.0;
+          const double v = x.rows() > r && x.cols() > c ? x(r, c) : 0.0;
+          const double ratio = ratioAt(qt.kind, l, s.q(r, c), s.qd(r, c), s.qdd(r, c), tau);
+          if (ratio > peak) peak = ratio, peak_t = s.t[k];
+          dmin = std::min(dmin, v);
+          dmax = std::max(dmax, v);
+        }
+        const double pad = 0.12 * (dmax - dmin > 0 ? dmax - dmin : 1.0);
+        gp += "set title " +
+              gnuplotString(model.robotName(i) + "/" + jt.name + ": peak " + formatShort(peak, 3) + " at t = " +
+                            formatShort(peak_t, 3) + " s" + (peak > kRatioTolerance ? "  (VIOLATION)" : "")) +
+              " textcolor rgb " + (peak > kRatioTolerance ? std::string(kLimitColour) : "'black'") + "\n";
+        gp += "set ylabel " + gnuplotString(unit(qt.kind, jt.type == JointType::Prismatic)) + "\n";
+        gp += "set yrange [" + num(dmin - pad) + ":" + num(dmax + pad) + "]\n";
+        gp += "set object 1 rectangle from graph 0, first " + num(hi) + " to graph 1, graph 1 fillcolor rgb " +
+              kBeyondColour + " fillstyle solid 1.0 noborder behind\n";
+        gp += "set object 2 rectangle from graph 0, graph 0 to graph 1, first " + num(lo) + " fillcolor rgb " +
+              kBeyondColour + " fillstyle solid 1.0 noborder behind\n";
+        const std::string file = gnuplotString(qt.kind == kTorque ? "torques.csv" : "trajectory.csv");
+        gp += "plot " + file + " every ::1 using 1:" + std::to_string(column(model, i, j, qt.kind)) +
+              " with lines lw 1.8 linecolor rgb " + jointColour(j) + " dashtype " + robotDash(i) + ", " + num(hi) +
+              " with lines lw 1.5 linecolor rgb " + kLimitColour + ", " + num(lo) + " with lines lw 1.5 linecolor rgb " +
+              kLimitColour;
+        if (hi2 != 0.0)
+          gp += ", " + num(hi2) + " with lines lw 1.2 dashtype 2 linecolor rgb " + kLimitColour + ", " + num(lo2) +
+                " with lines lw 1.2 dashtype 2 linecolor rgb " + kLimitColour;
+        gp += "\nunset object 1\nunset object 2\n";
       }
-      col += blocks * m.dof();
+    }
+    gp += "unset multiplot\nunset title\n";
+  }
+
+  // Normalised: |x| / x_max of every joint per quantity, the limit at 1.
+  terminal("normalised.png", 1150, 90 + 4 * 250);
+  gp += "set multiplot layout 4,1 title " + title + ".\"\\n\"." +
+        gnuplotString("every joint against its limits: 1 = at the limit (red); colour = joint, line style = robot") +
+        " font 'sans,11'\nset key outside right top\nset xlabel 't (s)'\nset xrange [" + num(t0) + ":" + num(t1) +
+        "]\n";
+  for (const Quantity& qt : kQuantities) {
+    double peak = 0;
+    for (int i = 0; i < model.robotCount(); ++i)
+      for (int j = 0; j < model.robot(i).dof(); ++j) {
+        const int r = model.robotOffset(i) + j;
+        const JointLimits& l = model.robot(i).joints[static_cast<std::size_t>(j)].limits;
+        for (Eigen::Index c = 0; c < static_cast<Eigen::Index>(s.t.size()); ++c)
+          peak = std::max(peak, ratioAt(qt.kind, l, s.q(r, c), s.qd(r, c), s.qdd(r, c),
+                                        s.tau.rows() > r && s.tau.cols() > c ? s.tau(r, c) : 0.0));
+      }
+    gp += "set title " + gnuplotString(std::string(qt.ratio) + ", peak " + formatShort(peak, 3)) + "\n";
+    gp += "set ylabel 'ratio'\nset yrange [0:" + num(std::max(1.1, 1.08 * peak)) + "]\nplot ";
+    const std::string file = gnuplotString(qt.kind == kTorque ? "torques.csv" : "trajectory.csv");
+    for (int i = 0; i < model.robotCount(); ++i) {
+      const RobotModel& m = model.robot(i);
+      for (int j = 0; j < m.dof(); ++j)
+        gp += file + " every ::1 using 1:(" + ratioExpr(model, i, j, qt.kind, m.joints[static_cast<std::size_t>(j)].limits) +
+              ") with lines lw 1.5 linecolor rgb " + jointColour(j) + " dashtype " + robotDash(i) + " title " +
+              gnuplotString(model.robotName(i) + "/" + m.joints[static_cast<std::size_t>(j)].name) + ", ";
+    }
+    gp += "1 with lines lw 2.5 linecolor rgb " + std::string(kLimitColour) + " title 'limit'\n";
+  }
+  gp += "unset multiplot\nunset title\nset key default\n";
+
+  // The grasp-point path from above (x-y) and from the side (x-z), obstacles as bounding boxes.
+  std::vector<Box2> obstacles;
+  if (info.scene)
+    for (const Obstacle& o : info.scene->obstacles)
+      for (const Shape& sh : o.shapes) obstacles.push_back(shapeBox(sh, o.T_world_obstacle));
+  Box2 all = path_box;
+  for (const Box2& b : obstacles)
+    for (int a = 0; a < 3; ++a) all.lo[a] = std::min(all.lo[a], b.lo[a]), all.hi[a] = std::max(all.hi[a], b.hi[a]);
+  for (int i = 0; i < model.robotCount(); ++i) all.add(model.robot(i).T_world_base.translation());
+  terminal("grasp_path.png", 1400, 700);
+  gp += "set multiplot layout 1,2 title " + title + ".\"\\n\"." +
+        gnuplotString("grasp-point path (world frame, m); grey: obstacles' bounding boxes; o start, triangle end, "
+                      "square robot base") +
+        " font 'sans,11'\nset size ratio -1\nset key outside right top vertical\n";
+  const std::size_t last_row = s.t.size();  // data rows are 1..n (row 0 is the header)
+  for (const int view : {1, 2}) {  // the vertical axis: y (top view) or z (side view)
+    const char* vname = view == 1 ? "y" : "z";
+    gp += std::string("set title ") + (view == 1 ? "'top view (x-y)'" : "'side view (x-z)'") + "\n";
+    gp += std::string("set xlabel 'x (m)'\nset ylabel '") + vname + " (m)'\n";
+    auto range = [&](int a) {
+      const double span = std::max(all.hi[a] - all.lo[a], 0.1), pad = 0.06 * span;
+      return "[" + num(all.lo[a] - pad) + ":" + num(all.hi[a] + pad) + "]";
+    };
+    gp += "set xrange " + range(0) + "\nset yrange " + range(view) + "\n";
+    int obj = 10;
+    for (const Box2& b : obstacles)
+      gp += "set object " + std::to_string(obj++) + " rectangle from " + num(b.lo[0]) + "," + num(b.lo[view]) + " to " +
+            num(b.hi[0]) + "," + num(b.hi[view]) + " fillstyle empty border linecolor rgb '#707070' lw 1 back\n";
+    gp += "plot ";
+    for (int i = 0; i < model.robotCount(); ++i) {
+      const std::string cx = std::to_string(2 + 3 * i), cv = std::to_string(2 + 3 * i + view);
+      const Vec3 base = model.robot(i).T_world_base.translation();
+      gp += std::string(i ? ", " : "") + "'grasp_path.csv' every ::1 using " + cx + ":" + cv +
+            " with lines lw 2 linecolor rgb " + robotColour(i) + " dashtype " + robotDash(i) + " title " +
+            gnuplotString(model.robotName(i)) + ", 'grasp_path.csv' every ::1::1 using " + cx + ":" + cv +
+            " with points pointtype 7 pointsize 1.4 linecolor rgb " + robotColour(i) +
+            " notitle, 'grasp_path.csv' every ::" + std::to_string(last_row) + "::" + std::to_string(last_row) +
+            " using " + cx + ":" + cv + " with points pointtype 9 pointsize 1.6 linecolor rgb " + robotColour(i) +
+            " notitle, '+' using (" + num(base.x()) + "):(" + num(base[view]) +
+            ") every ::0::0 with points pointtype 5 pointsize 1.4 linecolor rgb " + robotColour(i) + " notitle";
     }
     gp += "\n";
-  };
-  plotFigure("positions.png", "trajectory.csv", "q (rad or m)", 0, 3, false);
-  plotFigure("velocities.png", "trajectory.csv", "qd (rad/s or m/s)", 1, 3, false);
-  plotFigure("accelerations.png", "trajectory.csv", "qdd (rad/s^2 or m/s^2)", 2, 3, false);
-  plotFigure("torques.png", "torques.csv", "torque (N m or N), dashed: +-limit", 0, 1, true);
-  gp += "set output 'grasp_path.png'\nset ylabel 'grasp point, world frame (m)'\nplot ";
-  for (int i = 0; i < model.robotCount(); ++i)
-    for (int a = 0; a < 3; ++a)
-      gp += std::string(i + a == 0 ? "" : ", ") + "'grasp_path.csv' every ::1 using 1:" + std::to_string(2 + 3 * i + a) +
-            " with lines title " + gnuplotString(model.robotName(i) + " " + std::string(1, "xyz"[a]));
-  gp += "\nunset output\n";
+    for (int o = 10; o < obj; ++o) gp += "unset object " + std::to_string(o) + "\n";
+  }
+  gp += "unset multiplot\nunset output\n";
   writeFileAtomically(dir + "/plots.gp", gp);
   const int rc = runInDir(gnuplot, dir, "plots.gp");
   if (rc != 0) {

@@ -32,6 +32,12 @@ nlohmann::ordered_json violationJson(const CollisionModel& model, const planner:
 /// Peak torque ratio over joints and the "robot/jK" name of that joint ("" when no joints).
 std::pair<double, std::string> peakTorque(const CollisionModel& model, const planner::VerificationReport& r);
 
+/// What the figures say besides the samples.
+struct PlotInfo {
+  std::vector<std::string> title;          ///< lines: scene, robots, planner, verdict, duration, retime factor
+  const CollisionScene* scene = nullptr;   ///< obstacle outlines in grasp_path.png (none when null)
+};
+
 /// An output directory written all or nothing (docs/cli.md §Output directory). The constructor
 /// checks `dir` before any work is done: missing parents are created; an existing `dir` must be
 /// a directory (not a symbolic link) holding only files coplan writes, since it is replaced as
@@ -53,7 +59,7 @@ class OutputDir {
   /// Writes `name` (a plain file name) into the temporary directory.
   void write(const std::string& name, const std::string& content);
   /// Renders the figures into the temporary directory (plotOutputs).
-  bool plot(const CollisionModel& model, const planner::Samples& s);
+  bool plot(const CollisionModel& model, const planner::Samples& s, const PlotInfo& info);
   void commit();
 
  private:
@@ -71,13 +77,18 @@ const std::vector<std::string>& outputFileNames();
 /// become '?' so the literal stays on its line.
 std::string gnuplotString(const std::string& s);
 
-/// Renders positions.png, velocities.png, accelerations.png, torques.png (with ±limit lines)
-/// and grasp_path.png (grasp-point world x, y, z of every robot by forward kinematics) into
-/// `dir` (which holds trajectory.csv and torques.csv) with gnuplot, run without a shell
-/// (fork, execv of gnuplot found on PATH, working directory `dir`, the script plots.gp with
-/// relative file names). When gnuplot is not on PATH, or fails, warns on stderr and returns
-/// false.
-bool plotOutputs(const std::string& dir, const CollisionModel& model, const planner::Samples& s);
+/// Renders into `dir` (which holds trajectory.csv and torques.csv) with gnuplot:
+/// positions.png, velocities.png, accelerations.png, torques.png, one panel per joint with
+/// its limits (red lines, the region beyond shaded) and its peak ratio in the panel title;
+/// normalised.png, |x| / x_max of every joint for the four quantities with a line at 1;
+/// grasp_path.png, top (x-y) and side (x-z) views of every robot's grasp point (forward
+/// kinematics, written to grasp_path.csv) with the obstacles' bounding boxes. Colours follow
+/// the joint index, line styles the robot. gnuplot runs without a shell (fork, execv of
+/// gnuplot found on PATH, working directory `dir`, the script plots.gp with relative file
+/// names, every string single-quoted by gnuplotString). When gnuplot is not on PATH, or
+/// fails, warns on stderr and returns false.
+bool plotOutputs(const std::string& dir, const CollisionModel& model, const planner::Samples& s,
+                 const PlotInfo& info = {});
 
 /// `j` with every string (keys too) made valid UTF-8: bytes of invalid sequences become '?'.
 nlohmann::ordered_json utf8Clean(const nlohmann::ordered_json& j);

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <map>
@@ -104,6 +105,19 @@ void checkFinite(const CollisionModel& model, const Samples& s) {
   if (!bad.empty())
     throw UsageError("internal error: a non-finite value was computed (" + bad +
                      "); nothing written (the input's magnitudes may be beyond what the computation can represent)");
+}
+
+// The figures' title: the view's title block in two lines.
+PlotInfo plotInfo(const Scene& scene, const ViewText& v) {
+  PlotInfo p;
+  std::string second;
+  for (std::size_t i = 1; i < v.info.size(); ++i) second += v.info[i] + " | ";
+  // The scene by its name and file name only: plots.gp names no absolute path.
+  const std::string file = std::filesystem::path(scene.source).filename().string();
+  const std::string name = scene.name.empty() ? file : scene.name + " (" + file + ")";
+  p.title = {name + " | " + (v.info.empty() ? std::string() : v.info[0]), second + "verdict: " + v.verdict};
+  p.scene = &scene.collision;
+  return p;
 }
 
 std::string summaryLine(const std::string& key, const std::string& value) { return "  " + key + ": " + value + "\n"; }
@@ -287,7 +301,9 @@ int runCooperative(const PlanAndVerifyArgs& args, const Scene& scene, const Coll
   if (args.view)
     out.write("view.html", viewHtml(scene, model, res.report.samples, &res.report,
                                     viewText(scene, model, req.planner, res.report, duration, res.retime_factor), three));
-  const bool plotted = args.plot && out.plot(model, res.report.samples);
+  const bool plotted =
+      args.plot && out.plot(model, res.report.samples,
+                            plotInfo(scene, viewText(scene, model, req.planner, res.report, duration, res.retime_factor)));
   out.commit();
   if (plotted) text += summaryLine("figures", dir + "/*.png");
   text += summaryLine("output", dir + "/ (trajectory.csv, torques.csv, object.csv, report.json" +
@@ -423,7 +439,10 @@ int runPlanAndVerify(const PlanAndVerifyArgs& args) {
                                     viewText(scene, model, pr.planner, res.report, res.trajectory.duration(),
                                              res.retime_factor),
                                     three));
-  const bool plotted = args.plot && out.plot(model, res.report.samples);
+  const bool plotted =
+      args.plot &&
+      out.plot(model, res.report.samples,
+               plotInfo(scene, viewText(scene, model, pr.planner, res.report, res.trajectory.duration(), res.retime_factor)));
   out.commit();
   if (plotted) text += summaryLine("figures", dir + "/*.png");
   text += summaryLine("output", dir + "/ (trajectory.csv, torques.csv, report.json" + (args.view ? ", view.html)" : ")"));

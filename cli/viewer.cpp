@@ -217,9 +217,10 @@ std::string viewHtml(const Scene& scene, const CollisionModel& model, const plan
       CollisionResult res;
       closest(q, res);
       pts.push_back(pointJson(res.p_world_a));
-    } else {
+    } else {  // the grasp point of the robot whose joint it is (of every robot: no joint)
       for (int i = 0; i < model.robotCount(); ++i)
-        pts.push_back(pointJson(toolPose(model.robot(i), kws[static_cast<std::size_t>(i)],
+        if (v.joint < 0 || (v.joint >= model.robotOffset(i) && v.joint < model.robotOffset(i) + model.robot(i).dof()))
+          pts.push_back(pointJson(toolPose(model.robot(i), kws[static_cast<std::size_t>(i)],
                                          q.segment(model.robotOffset(i), model.robot(i).dof()))
                                     .translation()));
     }

@@ -809,10 +809,23 @@ TEST_F(Cli, PlanAndVerifyPlot) {
   const Outcome r =
       run({"plan-and-verify", (kSource / "scenes/planar2_thesis.yaml").string(), "--out", out.string(), "--plot"});
   ASSERT_EQ(r.code, 0) << r.out << r.err;
-  for (const char* f : {"positions.png", "velocities.png", "accelerations.png", "torques.png", "grasp_path.png"}) {
+  for (const char* f : {"positions.png", "velocities.png", "accelerations.png", "torques.png", "grasp_path.png",
+                        "normalised.png"}) {
     ASSERT_TRUE(fs::exists(out / f)) << f << "\n" << r.err;
     EXPECT_GT(fs::file_size(out / f), 1000u) << f;
   }
+  // The script is relative to DIR (it renders again there) and carries the limits and titles.
+  std::ifstream gp_in(out / "plots.gp");
+  const std::string gp((std::istreambuf_iterator<char>(gp_in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(gp.find(out.string()), std::string::npos);
+  EXPECT_EQ(gp.find(kSource.string()), std::string::npos);
+  EXPECT_NE(gp.find("retime factor"), std::string::npos);
+  EXPECT_NE(gp.find("set multiplot layout 1,2"), std::string::npos);  // grasp path: top and side views
+  std::size_t limit_lines = 0;  // two red limit lines per joint panel: 2 joints, 4 quantities
+  for (std::size_t p = gp.find("with lines lw 1.5 linecolor rgb '#d00000'"); p != std::string::npos;
+       p = gp.find("with lines lw 1.5 linecolor rgb '#d00000'", p + 1))
+    ++limit_lines;
+  EXPECT_EQ(limit_lines, 2u * 2u * 4u);
 }
 
 }  // namespace
