@@ -324,6 +324,7 @@ GeometryPtr makeGeometry(const Shape& s) {
 
 struct CollisionModel::Impl {
   std::vector<RobotInstance> robots;
+  std::vector<Pose> T_base_world;  ///< per robot: the inverse of its model's T_world_base
   std::vector<int> offset;  ///< first stacked joint of each robot
   int dof = 0;
   std::vector<Element> elements;
@@ -885,7 +886,7 @@ void stateLevers(const ModelImpl& m, WsImpl& w) {
     const RobotModel& rm = m.robots[el.robot].model;
     const KinematicsWorkspace& kin = w.kin[el.robot];
     const int n = rm.dof(), o = m.offset[el.robot], row = m.lever_row[e];
-    const Vec3 c = rm.T_world_base.inverse() * w.bound_centres[e];  // base frame
+    const Vec3 c = m.T_base_world[static_cast<std::size_t>(el.robot)] * w.bound_centres[e];  // base frame
     const double rb = el.bound.radius;
     double acc = 0.0;
     for (int k = n - 1; k >= 0; --k) {
@@ -1365,6 +1366,7 @@ CollisionModel::CollisionModel(const CollisionScene& scene, const std::string& s
     m.offset.push_back(m.dof);
     m.dof += r.model.dof();
     m.robots.push_back(r);
+    m.T_base_world.push_back(r.model.T_world_base.inverse(Eigen::Isometry));
   }
   for (std::size_t r = 0; r < m.robots.size(); ++r) {
     const RobotInstance& ri = m.robots[r];
