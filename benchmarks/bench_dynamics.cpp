@@ -130,6 +130,12 @@ struct PlainRnea {
   }
 };
 
+kdl::ChainOptions twoSegments() {
+  kdl::ChainOptions o;
+  o.two_segments = true;
+  return o;
+}
+
 // Everything one robot's benchmarks need, built once.
 struct Bench {
   RobotModel model;
@@ -141,6 +147,9 @@ struct Bench {
   Jacobian J;
   KDL::Chain chain;
   KDL::ChainIdSolver_RNE rne;
+  KDL::Chain chain2;  ///< two segments per joint (kdl::ChainOptions::two_segments)
+  KDL::ChainIdSolver_RNE rne2;
+  KDL::Wrenches f_ext2;
   KDL::ChainDynParam dyn;
   KDL::ChainFkSolverPos_recursive fk;
   KDL::ChainJntToJacSolver jac;
@@ -159,6 +168,9 @@ struct Bench {
         J(6, model.dof()),
         chain(kdl::makeChain(model)),
         rne(chain, kdl::gravityInBase(model, g_world)),
+        chain2(kdl::makeChain(model, twoSegments())),
+        rne2(chain2, kdl::gravityInBase(model, g_world)),
+        f_ext2(chain2.getNrOfSegments(), KDL::Wrench::Zero()),
         dyn(chain, kdl::gravityInBase(model, g_world)),
         fk(chain),
         jac(chain),
@@ -198,6 +210,14 @@ void kdlRnea(benchmark::State& st, Bench* b) {
   int k = 0;
   for (auto _ : st) {
     b->rne.CartToJnt(b->states.kq[k], b->states.kqd[k], b->states.kqdd[k], b->f_ext, b->tau);
+    benchmark::DoNotOptimize(b->tau.data.data());
+    k = (k + 1) % kStates;
+  }
+}
+void kdl2Rnea(benchmark::State& st, Bench* b) {
+  int k = 0;
+  for (auto _ : st) {
+    b->rne2.CartToJnt(b->states.kq[k], b->states.kqd[k], b->states.kqdd[k], b->f_ext2, b->tau);
     benchmark::DoNotOptimize(b->tau.data.data());
     k = (k + 1) % kStates;
   }
@@ -262,6 +282,7 @@ struct Pair {
 };
 const Pair kPairs[] = {
     {"rnea", coplanRnea, kdlRnea, 7.0, plainRnea},
+    {"rnea_kdl2seg", coplanRnea, kdl2Rnea, 7.0},
     {"mass_matrix", coplanMass, kdlMass, 5.0},
     {"fk_tool", coplanFk, kdlFk, 0.0},
     {"jacobian_tool", coplanJacobian, kdlJacobian, 0.0},
@@ -314,6 +335,13 @@ int main(int argc, char** argv) {
                                        b->options);
       if (!((ref - tau).norm() <= 1e-9 * (1.0 + tau.norm()))) {
         std::fprintf(stderr, "bench_dynamics: plain RNEA differs from coplan on %s, state %d\n", robot, k);
+        return 1;
+      }
+      b->rne.CartToJnt(b->states.kq[k], b->states.kqd[k], b->states.kqdd[k], b->f_ext, b->tau);
+      const VecX t1 = b->tau.data;
+      b->rne2.CartToJnt(b->states.kq[k], b->states.kqd[k], b->states.kqdd[k], b->f_ext2, b->tau);
+      if (!((t1 - tau).norm() <= 1e-9 * (1.0 + tau.norm())) || !((b->tau.data - tau).norm() <= 1e-9 * (1.0 + tau.norm()))) {
+        std::fprintf(stderr, "bench_dynamics: a KDL chain's RNEA differs from coplan on %s, state %d\n", robot, k);
         return 1;
       }
     }

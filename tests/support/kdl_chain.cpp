@@ -35,6 +35,15 @@ KDL::RigidBodyInertia toKdl(const Inertial& inertial) {
 KDL::Chain makeChain(const RobotModel& model, const ChainOptions& options) {
   KDL::Chain chain;
   for (const Joint& joint : model.joints) {
+    if (options.two_segments) {
+      chain.addSegment(KDL::Segment(joint.name + "_fixed", KDL::Joint(joint.name + "_fixed", KDL::Joint::Fixed),
+                                    toKdl(mdhTransform(joint.alpha, joint.d, 0.0, 0.0))));
+      const KDL::Joint kdl_joint(joint.name, joint.revolute() ? KDL::Joint::RotZ : KDL::Joint::TransZ, 1.0, 0.0,
+                                 options.rotor_inertia ? joint.rotor_inertia : 0.0);
+      chain.addSegment(KDL::Segment(joint.name, kdl_joint, toKdl(mdhTransform(0.0, 0.0, joint.theta, joint.r)),
+                                    toKdl(joint.inertial)));
+      continue;
+    }
     const Pose T_prev_this = joint.transform(0.0);  // (j-1)T_j at q = 0, in R_(j-1)
     const KDL::Vector origin = toKdl(Vec3(T_prev_this.translation()));
     const KDL::Vector axis = toKdl(Vec3(T_prev_this.linear().col(2)));

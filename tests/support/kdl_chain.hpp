@@ -22,10 +22,14 @@ namespace coplan::kdl {
 struct ChainOptions {
   bool rotor_inertia = true;  ///< Ia_j as KDL joint inertia (KDL 1.5 adds Ia qdd in RNE and JntToMass)
   bool tool_segment = true;   ///< append a fixed, massless segment for the grasp point
+  /// Two segments per joint, as URDF-to-KDL conversions build chains: a fixed, massless one
+  /// (Rot(x, alpha) Trans(x, d)) and one whose joint turns (or slides) about its own z with tip
+  /// Rot(z, theta) Trans(z, r) and the body's inertia. Same kinematics and dynamics.
+  bool two_segments = false;
 };
 
 /// Segments 0..n-1 are bodies 1..n (KDL index = coplan body - 1); segment n is the tool when
-/// options.tool_segment.
+/// options.tool_segment. With options.two_segments, segments 2j and 2j+1 are joint j+1's.
 KDL::Chain makeChain(const RobotModel& model, const ChainOptions& options = {});
 
 /// Spatial inertia of a coplan body in KDL's form: mass, centre of mass and inertia about the
