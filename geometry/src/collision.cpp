@@ -6,11 +6,13 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <stdexcept>
 #include <unordered_map>
+#include <unordered_set>
 
 namespace coplan {
 
@@ -332,7 +334,9 @@ struct CollisionModel::Impl {
   std::vector<std::vector<int>> body_element;  ///< [robot][body] -> element id or -1
   int object = -1, object_robot = -1;
   Pose T_tool_object = Pose::Identity();  ///< (object_T_grasp)^-1  [2.50]
-  std::vector<char> allowed;  ///< elementCount^2
+  /// Allowed pairs, key min * 2^32 + max (sparse: a scene's thousands of obstacles would make
+  /// a dense elementCount^2 table gigabytes).
+  std::unordered_set<std::uint64_t> allowed;
   std::vector<PairEntry> pairs;  ///< checked pairs (not allowed, not static-static)
   VecX lever;
   /// Per-element lever arms (elementLeverArm): element e's row starts at lever_row[e] (-1 for
@@ -351,10 +355,13 @@ struct CollisionModel::Impl {
   std::unordered_map<std::string, int> by_name;
 
   int count() const { return static_cast<int>(elements.size()); }
-  bool isAllowed(int a, int b) const { return allowed[static_cast<std::size_t>(a) * elements.size() + b] != 0; }
+  static std::uint64_t pairKey(int a, int b) {
+    if (a > b) std::swap(a, b);
+    return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) | static_cast<std::uint32_t>(b);
+  }
+  bool isAllowed(int a, int b) const { return allowed.count(pairKey(a, b)) != 0; }
   void allow(int a, int b) {
-    allowed[static_cast<std::size_t>(a) * elements.size() + b] = 1;
-    allowed[static_cast<std::size_t>(b) * elements.size() + a] = 1;
+    allowed.insert(pairKey(a, b));
   }
 };
 
@@ -1410,14 +1417,10 @@ CollisionModel::CollisionModel(const CollisionScene& scene, const std::string& s
 
   // Allowed pairs: adjacent bodies, the object and its carrier's last body, named pairs.
   const int N = m.count();
-  m.allowed.assign(static_cast<std::size_t>(N) * N, 0);
-  for (int a = 0; a < N; ++a)
-    for (int b = a + 1; b < N; ++b) {
-      const Element& A = m.elements[a];
-      const Element& B = m.elements[b];
-      if (A.kind == ElementKind::Body && B.kind == ElementKind::Body && A.robot == B.robot && std::abs(A.body - B.body) == 1)
-        m.allow(a, b);
-    }
+  m.allowed.clear();
+  for (const auto& bodies : m.body_element)
+    for (std::size_t j = 0; j + 1 < bodies.size(); ++j)
+      if (bodies[j] >= 0 && bodies[j + 1] >= 0) m.allow(bodies[j], bodies[j + 1]);
   if (m.object >= 0) {
     const int last = m.body_element[m.object_robot].back();
     if (last >= 0) m.allow(m.object, last);
@@ -1431,8 +1434,8 @@ CollisionModel::CollisionModel(const CollisionScene& scene, const std::string& s
     if (ea.empty()) throw ModelError(source + ": allowed pair ('" + na + "', '" + nb + "'): unknown element '" + na + "'");
     if (eb.empty()) throw ModelError(source + ": allowed pair ('" + na + "', '" + nb + "'): unknown element '" + nb + "'");
     for (int a : ea)
-      for (int b : eb)
-        if (a != b) m.allow(a, b);
+      for (int b : eb)  // two obstacles are never checked: not stored (a wildcard pair could be N^2)
+        if (a != b && (m.elements[a].moving() || m.elements[b].moving())) m.allow(a, b);
   }
   // Robot files' allowed self pairs (RobotGeometry::allowed_pairs, by body name).
   for (std::size_t r = 0; r < m.robots.size(); ++r) {
@@ -1448,12 +1451,20 @@ CollisionModel::CollisionModel(const CollisionScene& scene, const std::string& s
       if (a >= 0 && b >= 0 && a != b) m.allow(a, b);
     }
   }
+  // Pairs (a < b) with at least one moving element, in (a, b) order: each moving element
+  // against every other (obstacles only against moving ones), not N^2 over all elements.
+  std::vector<int> moving;
+  for (int e = 0; e < N; ++e)
+    if (m.elements[e].moving()) moving.push_back(e);
   auto buildPairs = [&] {
     m.pairs.clear();
-    for (int a = 0; a < N; ++a)
-      for (int b = a + 1; b < N; ++b)
-        if (!m.isAllowed(a, b) && (m.elements[a].moving() || m.elements[b].moving()))
-          m.pairs.push_back({a, b, classOf(m, a, b)});
+    for (const int a : moving)
+      for (int b = 0; b < N; ++b) {
+        if (b == a || (b < a && m.elements[b].moving())) continue;  // moving pairs once, from the lower
+        if (!m.isAllowed(a, b)) m.pairs.push_back({std::min(a, b), std::max(a, b), classOf(m, std::min(a, b), std::max(a, b))});
+      }
+    std::sort(m.pairs.begin(), m.pairs.end(),
+              [](const PairEntry& x, const PairEntry& y) { return x.a != y.a ? x.a < y.a : x.b < y.b; });
     for (PairEntry& p : m.pairs) setRelative(m, p);
   };
   buildPairs();
@@ -1549,10 +1560,11 @@ std::vector<BoundingSphere> CollisionModel::elementSpheres(int id) const {
 }
 bool CollisionModel::isAllowed(int a, int b) const { return impl_->isAllowed(a, b); }
 std::vector<std::pair<std::string, std::string>> CollisionModel::allowedPairNames() const {
+  std::vector<std::pair<int, int>> ids;
+  for (const std::uint64_t k : impl_->allowed) ids.emplace_back(static_cast<int>(k >> 32), static_cast<int>(k & 0xffffffffu));
+  std::sort(ids.begin(), ids.end());
   std::vector<std::pair<std::string, std::string>> out;
-  for (int a = 0; a < impl_->count(); ++a)
-    for (int b = a + 1; b < impl_->count(); ++b)
-      if (impl_->isAllowed(a, b)) out.emplace_back(impl_->elements[a].name, impl_->elements[b].name);
+  for (const auto& [a, b] : ids) out.emplace_back(impl_->elements[a].name, impl_->elements[b].name);
   return out;
 }
 const VecX& CollisionModel::leverArms() const { return impl_->lever; }
