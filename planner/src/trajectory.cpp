@@ -369,3 +369,48 @@ Trajectory Trajectory::timeScaled(double s) const {
 }
 
 }  // namespace coplan::planner
+
+namespace coplan::planner {
+
+void Trajectory::assignPiecewiseQuadratic(const std::vector<double>& t, const MatX& q, const MatX& qd,
+                                          const std::vector<int>& waypoint_knots) {
+  const auto K = static_cast<Eigen::Index>(t.size());
+  if (K < 1 || q.cols() != K || qd.cols() != K || q.rows() != qd.rows() || q.rows() < 1)
+    throw std::invalid_argument("Trajectory::assignPiecewiseQuadratic: inconsistent knot sizes");
+  n_ = static_cast<int>(q.rows());
+  scale_ = 1.0;
+  T_ = t.back();
+  q_start_ = q.col(0);
+  q_end_ = q.col(K - 1);
+  pieces_.clear();
+  quads_.clear();
+  profiles_.clear();
+  starts_.clear();
+  for (Eigen::Index k = 0; k + 1 < K; ++k) {
+    const double dur = t[static_cast<std::size_t>(k + 1)] - t[static_cast<std::size_t>(k)];
+    if (!(dur > 0.0) || !std::isfinite(dur))
+      throw std::invalid_argument("Trajectory::assignPiecewiseQuadratic: knot times must be strictly increasing");
+    Piece piece;
+    piece.t0 = t[static_cast<std::size_t>(k)];
+    piece.dur = dur;
+    piece.quadratic = true;
+    piece.offset = quads_.size();
+    for (int j = 0; j < n_; ++j) {
+      const double v0 = qd(j, k), v1 = qd(j, k + 1);
+      quads_.push_back({q(j, k), v0, q(j, k + 1), v1, (v1 - v0) / dur});
+    }
+    pieces_.push_back(piece);
+    starts_.push_back(piece.t0);
+  }
+  waypoint_times_.resize(waypoint_knots.size());
+  deviation_.resize(waypoint_knots.size());
+  for (std::size_t w = 0; w < waypoint_knots.size(); ++w) {
+    const int k = waypoint_knots[w];
+    if (k < 0 || k >= K) throw std::invalid_argument("Trajectory::assignPiecewiseQuadratic: waypoint knot out of range");
+    waypoint_times_[w] = t[static_cast<std::size_t>(k)];
+    if (deviation_[w].size() != n_) deviation_[w].resize(n_);
+    deviation_[w].setZero();
+  }
+}
+
+}  // namespace coplan::planner

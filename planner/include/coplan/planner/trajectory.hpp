@@ -89,6 +89,16 @@ class Trajectory {
   int pieceCount() const { return static_cast<int>(pieces_.size()); }
   double pieceStart(int k) const { return scale_ * pieces_[static_cast<std::size_t>(k)].t0; }
 
+  /// Replaces this trajectory by one of constant acceleration between knots (time scale 1):
+  /// at t[k] (t[0] = 0, strictly increasing) position q.col(k) and velocity qd.col(k), between
+  /// knots k and k+1 the acceleration (qd_{k+1} − qd_k)/(t_{k+1} − t_k). The knots must be
+  /// consistent, q_{k+1} − q_k = (qd_k + qd_{k+1})(t_{k+1} − t_k)/2 (each piece is evaluated
+  /// from its nearer end, so both ends are exact). waypoint_knots[w]: the knot of waypoint w.
+  /// Reuses this object's storage (no allocation when it already held as many pieces).
+  /// Used by the TOPP-RA law (topp.hpp). Throws std::invalid_argument on inconsistent sizes.
+  void assignPiecewiseQuadratic(const std::vector<double>& t, const MatX& q, const MatX& qd,
+                                const std::vector<int>& waypoint_knots);
+
  private:
   friend Trajectory parameterize(const TimingRequest& request);
 

@@ -1,0 +1,89 @@
+#pragma once
+// Time-optimal path parameterisation by reachability analysis (TOPP-RA): H. Pham and Q.-C.
+// Pham, "A New Approach to Time-Optimal Path Parameterization Based on Reachability Analysis",
+// IEEE Transactions on Robotics 34(3):645-659, 2018. docs/time-laws.md §TOPP-RA states the
+// path, the constraints, the discretisation and what is guaranteed between grid points.
+//
+// The path timed is the planned polyline itself (the joint-space straight segments the planner
+// certified collision-free), parameterised by joint-space arc length s. The path velocity ṡ is
+// 0 at every waypoint where the direction changes (the joint velocity would jump otherwise) and
+// at both ends. Along a segment of unit direction d: q̇ = d ṡ, q̈ = d s̈, and the joint torques
+// Γ = a(s) s̈ + b(s) ṡ² + c(s) with a = A(q) d (rotor inertia included), b = C(q, d) d,
+// c = Q(q), each from one Newton-Euler pass (dynamics::rnea) of the robot with its payload.
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "coplan/geometry/robot_model.hpp"
+#include "coplan/planner/trajectory.hpp"
+
+namespace coplan::planner {
+
+struct ToppOptions {
+  /// MoveIt-style factors in (0, 1] on every joint's v_max and on a_max and d_max.
+  double velocity_scaling = 1.0;
+  double acceleration_scaling = 1.0;
+  /// Bound the joint torques (|Γ_j| <= torque_margin × effort_max at every grid point).
+  bool torque = true;
+  /// Fraction of effort_max used at the grid points, in (0, 1]: the torque between two grid
+  /// points is not constrained, the margin absorbs its excursion (docs/time-laws.md §TOPP-RA).
+  double torque_margin = 0.99;
+  /// Grid: about this many intervals over the whole path, spread by segment length, at least
+  /// min_segment_intervals per segment, plus the kinematic switching points of each segment.
+  int grid_intervals = 100;
+  int min_segment_intervals = 4;
+  /// Throws std::invalid_argument naming the bad field.
+  void validate() const;
+};
+
+enum class ToppStatus {
+  Ok,
+  /// No parameterisation satisfies the constraints at the grid points: at rest somewhere the
+  /// gravity torque exceeds its (margined) limit, or it cannot be held while moving.
+  Infeasible,
+};
+const char* toString(ToppStatus s);
+
+struct ToppResult {
+  ToppStatus status = ToppStatus::Ok;
+  std::string message;  ///< why Infeasible ("" when Ok)
+  /// Piecewise constant acceleration between grid points (one piece per interval), velocity
+  /// continuous, at rest at every corner and at both ends; waypointTime(k) is when it is at
+  /// waypoint k.
+  Trajectory trajectory;
+  /// The grid (arc length, from 0) and the path speed ṡ at each grid point.
+  std::vector<double> s, sd;
+  /// Controllable set upper bound sqrt(K_i^max) at each grid point (the backward pass).
+  std::vector<double> sd_max;
+};
+
+/// Reusable solver: buffers are kept between calls, so repeated solves of paths of similar
+/// size allocate only the returned trajectory. One instance per thread.
+class ToppSolver {
+ public:
+  /// robots: the models whose stacked joints the waypoints give (payloads already folded in,
+  /// dynamics::withPayload); limits and friction are read from them. Throws on bad options.
+  explicit ToppSolver(std::vector<RobotModel> robots, const Vec3& g_world = Vec3(0.0, 0.0, -9.81),
+                      const ToppOptions& options = {});
+  ~ToppSolver();
+  ToppSolver(ToppSolver&&) noexcept;
+  ToppSolver& operator=(ToppSolver&&) noexcept;
+
+  /// Times the polyline through `waypoints` (>= 1, each of the stacked dof, finite). Throws
+  /// std::invalid_argument on bad sizes or values; infeasibility is a status, not an exception.
+  const ToppResult& solve(const std::vector<VecX>& waypoints);
+  const ToppResult& result() const;
+  int dof() const;
+  const ToppOptions& options() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// One-shot convenience.
+ToppResult parameterizeTopp(const std::vector<RobotModel>& robots, const std::vector<VecX>& waypoints,
+                            const Vec3& g_world = Vec3(0.0, 0.0, -9.81), const ToppOptions& options = {});
+
+}  // namespace coplan::planner
