@@ -77,6 +77,8 @@ struct PlanAndVerifyArgs {
   std::optional<std::uint64_t> seed;   ///< unset: the scene's
   std::optional<double> time_limit;    ///< s; unset: the scene's
   std::optional<double> sample_rate;   ///< Hz; unset: the scene's
+  double velocity_scaling = 1.0;       ///< (0, 1], on v_max
+  double acceleration_scaling = 1.0;   ///< (0, 1], on a_max and d_max
   bool no_simplify = false;
   bool no_retime = false;
   std::string out;                     ///< empty: coplan-out

@@ -151,7 +151,8 @@ int run(int argc, char** argv) {
   pv->add_option("--planner", pv_args.planner, "OMPL planner (default: the scene's)")->type_name("NAME");
   pv->add_option("--param", pv_args.params, "Planner parameter, repeatable")->type_name("NAME=VALUE");
   pv->add_option("--time-law", pv_args.time_law,
-                 "linear, cubic, quintic, bang-bang, trapezoid or actuator (default: the scene's)")
+                 "linear, cubic, quintic, bang-bang, trapezoid, actuator, or topp (time-optimal under the "
+                 "torque limits, TOPP-RA; docs/time-laws.md) (default: the scene's)")
       ->type_name("NAME");
   pv->add_option("--path", pv_args.path,
                  "Path mode of the time law: blend (trapezoid and actuator laws only) or point-to-point "
@@ -167,6 +168,9 @@ int run(int argc, char** argv) {
   auto* pv_rate_opt = pv->add_option("--sample-rate", pv_rate, "Output sample rate of the verification, Hz, 1 .. 100000 (default: the scene's)")
                           ->type_name("HZ")
                           ->check(positiveFinite("Hz"));
+  pv->add_option("--velocity-scaling", pv_args.velocity_scaling, "Factor in (0, 1] on every v_max (default 1)")->type_name("F");
+  pv->add_option("--acceleration-scaling", pv_args.acceleration_scaling,
+                 "Factor in (0, 1] on every a_max and d_max (default 1)")->type_name("F");
   pv->add_flag("--no-simplify", pv_args.no_simplify, "Keep the planner's raw path");
   pv->add_flag("--no-retime", pv_args.no_retime, "Do not slow a failing trajectory down");
   pv->add_option("--out", pv_args.out, "Output directory (default coplan-out)")->type_name("DIR");

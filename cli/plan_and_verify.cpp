@@ -10,6 +10,7 @@
 #include <map>
 #include <memory>
 #include <sstream>
+#include <utility>
 
 #include "commands.hpp"
 #include "coplan/geometry/scene.hpp"
@@ -303,13 +304,23 @@ int runPlanAndVerify(const PlanAndVerifyArgs& args) {
   PlanRequest req;
   try {
     req = planRequestFromScene(scene, model);  // the scene's settings; flags override them below
-    if (!args.time_law.empty()) req.law = parseTimeLaw(args.time_law);
+    if (args.time_law == "topp")
+      req.topp = true;  // TOPP-RA (planner/topp.hpp); req.law stays the scene's, unused
+    else if (!args.time_law.empty())
+      req.law = parseTimeLaw(args.time_law);
   } catch (const std::invalid_argument& e) {
     throw UsageError(e.what());
   }
   if (!args.path.empty()) req.path = args.path == "blend" ? PathMode::Blend : PathMode::PointToPoint;
+  for (const auto& [flag, v] : {std::pair<const char*, double>{"--velocity-scaling", args.velocity_scaling},
+                                {"--acceleration-scaling", args.acceleration_scaling}})
+    if (!(v > 0.0 && v <= 1.0)) throw UsageError(std::string(flag) + ": must be in (0, 1], got " + formatShort(v));
+  req.velocity_scaling = args.velocity_scaling;
+  req.acceleration_scaling = args.acceleration_scaling;
+  if (req.topp && !args.path.empty() && req.path == PathMode::Blend)
+    throw UsageError("--time-law topp times the planned polyline (at rest at its corners): --path blend does not apply");
   // Checked before planning: blends exist for the trapezoid and actuator laws only.
-  if (req.path == PathMode::Blend && req.law != TimeLaw::Trapezoid && req.law != TimeLaw::Actuator) {
+  if (!req.topp && req.path == PathMode::Blend && req.law != TimeLaw::Trapezoid && req.law != TimeLaw::Actuator) {
     const std::string law_from = args.time_law.empty() ? scene.source + ": task.time_law.name" : "--time-law";
     const std::string path_from = !args.path.empty() ? "--path blend" : scene.source + ": task.time_law.path: blend";
     throw UsageError(law_from + ": the " + std::string(toString(req.law)) + " law has no blended form (" + path_from +
@@ -361,6 +372,8 @@ int runPlanAndVerify(const PlanAndVerifyArgs& args) {
   j["time_limit"] = pr.time_limit;
   j["time_law"] = law_name;
   j["path_mode_requested"] = toString(req.path);
+  j["velocity_scaling"] = req.velocity_scaling;
+  j["acceleration_scaling"] = req.acceleration_scaling;
   j["warnings"] = scene.warnings;
   if (res.status == PipelineStatus::NoPath) {
     // Exit 3, no path within the time limit: report.json only, so no earlier run's files stay.
@@ -377,7 +390,9 @@ int runPlanAndVerify(const PlanAndVerifyArgs& args) {
   if (!res.path_mode_reason.empty())
     std::cerr << "coplan: warning: time law path mode " << toString(req.path) << " requested, "
               << toString(res.path_mode_used) << " used: " << res.path_mode_reason << "\n";
+  if (!res.time_law_note.empty()) std::cerr << "coplan: warning: " << res.time_law_note << "\n";
   text += summaryLine("waypoints", std::to_string(res.plan.waypoints.size()));
+  text += summaryLine("time law", res.time_law_used + (res.time_law_note.empty() ? "" : " (TOPP-RA infeasible)"));
   text += summaryLine("duration", formatShort(res.trajectory.duration(), 6) + " s (" +
                                       std::string(toString(res.path_mode_used)) +
                                       (res.path_mode_reason.empty() ? "" : ", blend requested; the blended one collides") + ")");
@@ -386,6 +401,8 @@ int runPlanAndVerify(const PlanAndVerifyArgs& args) {
   if (res.gravity_violation) text += summaryLine("gravity violation", violationText(*res.gravity_violation));
   if (!res.message.empty()) text += summaryLine("message", res.message);
 
+  j["time_law_used"] = res.time_law_used;
+  j["time_law_note"] = res.time_law_note.empty() ? ordered_json(nullptr) : ordered_json(res.time_law_note);
   j["path_mode"] = toString(res.path_mode_used);
   j["path_mode_reason"] = res.path_mode_reason.empty() ? ordered_json(nullptr) : ordered_json(res.path_mode_reason);
   j["sample_rate"] = req.verify.sample_rate;

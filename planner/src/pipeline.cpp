@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include <utility>
 
 namespace coplan::planner {
 
@@ -52,7 +53,11 @@ std::string num(double v) {
 
 PlanAndVerifyResult planAndVerify(const CollisionModel& model, const PlanRequest& req) {
   req.verify.validate();
-  if (req.path == PathMode::Blend && req.law != TimeLaw::Trapezoid && req.law != TimeLaw::Actuator)  // before planning
+  for (const auto& [name, v] : {std::pair<const char*, double>{"velocity_scaling", req.velocity_scaling},
+                                {"acceleration_scaling", req.acceleration_scaling}})
+    if (!(v > 0.0 && v <= 1.0))
+      throw std::invalid_argument(std::string("PlanRequest: ") + name + " must be in (0, 1], got " + num(v));
+  if (!req.topp && req.path == PathMode::Blend && req.law != TimeLaw::Trapezoid && req.law != TimeLaw::Actuator)  // before planning
     throw std::invalid_argument(std::string("PlanRequest: path mode blend needs the trapezoid or actuator law, got ") +
                                 toString(req.law));
   const auto t_total = Clock::now();
@@ -78,6 +83,11 @@ PlanAndVerifyResult planAndVerify(const CollisionModel& model, const PlanRequest
   timing.law = req.law;
   timing.sync = req.sync;
   timing.limits = stackedKinematicLimits(model);
+  for (KinematicLimits& l : timing.limits) {
+    l.k_v *= req.velocity_scaling;
+    l.k_a *= req.acceleration_scaling;
+    l.k_d *= req.acceleration_scaling;
+  }
   timing.waypoints = out.plan.waypoints;
   if (timing.waypoints.size() == 1) timing.waypoints.push_back(timing.waypoints.front());
   NewtonEulerDynamics dynamics(model, req.payloads, req.g_world);
@@ -93,8 +103,37 @@ PlanAndVerifyResult planAndVerify(const CollisionModel& model, const PlanRequest
     out.times.verification += since(t0);
     out.trajectory = traj;
   };
-  run(req.path);
-  if (req.path == PathMode::Blend && out.report.count(Verdict::Collision) > 0) {
+  out.time_law_used = toString(req.law);
+  bool timed = false;
+  if (req.topp) {
+    ToppOptions o = req.topp_options;
+    o.velocity_scaling = req.velocity_scaling;
+    o.acceleration_scaling = req.acceleration_scaling;
+    std::vector<RobotModel> robots;
+    for (int i = 0; i < dynamics.robotCount(); ++i) robots.push_back(dynamics.robot(i));
+    auto t0 = Clock::now();
+    ToppSolver solver(std::move(robots), req.g_world, o);
+    const ToppResult& r = solver.solve(timing.waypoints);
+    out.times.time_law += since(t0);
+    if (r.status == ToppStatus::Ok) {
+      timed = true;
+      out.time_law_used = "topp";
+      out.path_mode_used = PathMode::PointToPoint;  // the polyline, at rest at its corners
+      t0 = Clock::now();
+      out.report = verify(model, &dynamics, r.trajectory, req.verify);
+      out.times.verification += since(t0);
+      out.trajectory = r.trajectory;
+    } else {
+      out.time_law_note = "TOPP-RA: " + r.message + "; the trapezoid law (point to point) is used instead";
+      timing.law = TimeLaw::Trapezoid;
+      timing.sync = SyncMode::Straight;
+      out.time_law_used = toString(TimeLaw::Trapezoid);
+      run(PathMode::PointToPoint);
+      timed = true;
+    }
+  }
+  if (!timed) run(req.path);
+  if (!req.topp && req.path == PathMode::Blend && out.report.count(Verdict::Collision) > 0) {
     out.path_mode_reason = "the blended trajectory collides";
     if (out.report.first_violation && out.report.first_violation->kind == Verdict::Collision)
       out.path_mode_reason += " (" + out.report.first_violation->name + " at t = " +

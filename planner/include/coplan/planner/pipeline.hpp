@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "coplan/planner/ompl_planning.hpp"
+#include "coplan/planner/topp.hpp"
 #include "coplan/planner/trajectory.hpp"
 #include "coplan/planner/verification.hpp"
 
@@ -27,6 +28,16 @@ struct PlanRequest {
   VerifyOptions verify;      ///< sample rate, clearance, β
   bool retime = true;
   RetimeOptions retime_options;
+  /// Time the planned polyline with TOPP-RA (topp.hpp: velocity, acceleration and torque limits,
+  /// payloads included) instead of `law`; `path` and `sync` do not apply. When TOPP-RA finds no
+  /// admissible speed (gravity beyond a torque limit), the trapezoid law point to point is used
+  /// and PlanAndVerifyResult::time_law_note says so.
+  bool topp = false;
+  ToppOptions topp_options;  ///< its scaling fields are overridden by the two below
+  /// MoveIt-style factors in (0, 1] on every joint's v_max and on a_max and d_max, for every law
+  /// (the verification still checks the robots' own limits).
+  double velocity_scaling = 1.0;
+  double acceleration_scaling = 1.0;
 };
 
 /// Final outcome; exitCode() gives the CLI's exit code.
@@ -59,6 +70,10 @@ struct PlanAndVerifyResult {
   /// Why path_mode_used differs from the requested PlanRequest::path ("" when it does not):
   /// the blended trajectory collided, so the path is run point to point.
   std::string path_mode_reason;
+  /// "topp" when TOPP-RA timed the trajectory; else the law's name. time_law_note: why TOPP-RA
+  /// was requested but not used ("" otherwise).
+  std::string time_law_used;
+  std::string time_law_note;
   StageTimes times;
 };
 
