@@ -1,0 +1,67 @@
+// TOPP-RA (planner/topp.hpp) cost: a 10-waypoint path of the bundled Panda (7 axes) with a 3 kg
+// payload, velocity, acceleration and Newton-Euler torque constraints, at the default grid
+// (about 100 intervals plus the switching points) and at finer ones; without torques for
+// comparison. The solver is reused between iterations, as a planner loop would.
+//
+//   bench_topp [--benchmark_filter=...] [--benchmark_repetitions=N] ...
+
+#include <benchmark/benchmark.h>
+
+#include <random>
+#include <string>
+#include <vector>
+
+#include "coplan/dynamics/newton_euler.hpp"
+#include "coplan/geometry/robot_io.hpp"
+#include "coplan/planner/topp.hpp"
+
+namespace {
+
+using namespace coplan;
+using namespace coplan::planner;
+
+std::vector<VecX> waypoints(const RobotModel& robot, int count) {
+  std::mt19937_64 rng(42);
+  std::uniform_real_distribution<double> u(0.1, 0.9);
+  std::vector<VecX> W;
+  for (int k = 0; k < count; ++k) {
+    VecX q(robot.dof());
+    for (int j = 0; j < robot.dof(); ++j) {
+      const JointLimits& l = robot.joints[static_cast<std::size_t>(j)].limits;
+      q[j] = l.q_min + (l.q_max - l.q_min) * u(rng);
+    }
+    W.push_back(q);
+  }
+  return W;
+}
+
+void BM_ToppPanda(benchmark::State& state) {
+  const RobotModel panda = loadRobot(std::string(COPLAN_SOURCE_DIR) + "/robots/panda.yaml");
+  const RobotModel robot = dynamics::withPayload(panda, 3.0, Vec3(0, 0, 0.05), Mat3::Identity() * 1.2e-3);
+  ToppOptions opt;
+  opt.grid_intervals = static_cast<int>(state.range(0));
+  opt.torque = state.range(1) != 0;
+  ToppSolver solver({robot}, dynamics::standardGravity(), opt);
+  const std::vector<VecX> W = waypoints(robot, 10);
+  double duration = 0.0;
+  std::size_t grid = 0;
+  for (auto _ : state) {
+    const ToppResult& r = solver.solve(W);
+    benchmark::DoNotOptimize(r.trajectory.duration());
+    duration = r.trajectory.duration();
+    grid = r.s.size();
+  }
+  state.counters["grid_points"] = static_cast<double>(grid);
+  state.counters["duration_s"] = duration;
+}
+BENCHMARK(BM_ToppPanda)
+    ->ArgNames({"intervals", "torque"})
+    ->Args({100, 1})
+    ->Args({100, 0})
+    ->Args({400, 1})
+    ->Args({1000, 1})
+    ->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
