@@ -317,8 +317,6 @@ int runPlanAndVerify(const PlanAndVerifyArgs& args) {
     if (!(v > 0.0 && v <= 1.0)) throw UsageError(std::string(flag) + ": must be in (0, 1], got " + formatShort(v));
   req.velocity_scaling = args.velocity_scaling;
   req.acceleration_scaling = args.acceleration_scaling;
-  if (req.topp && !args.path.empty() && req.path == PathMode::Blend)
-    throw UsageError("--time-law topp times the planned polyline (at rest at its corners): --path blend does not apply");
   // Checked before planning: blends exist for the trapezoid and actuator laws only.
   if (!req.topp && req.path == PathMode::Blend && req.law != TimeLaw::Trapezoid && req.law != TimeLaw::Actuator) {
     const std::string law_from = args.time_law.empty() ? scene.source + ": task.time_law.name" : "--time-law";

@@ -439,6 +439,76 @@ TEST(Topp, VerifierPassesRandomPaths) {
   EXPECT_EQ(verified, total);
 }
 
+// Corner blends: the path leaves the polyline by at most blend_deviation, the path speed does
+// not vanish at blended corners, and the limits still hold (independent sampler, 8 samples per
+// piece) and pass coplan's verifier.
+TEST(Topp, BlendedRandomPathsWithinLimits) {
+  const std::vector<std::string> names{"panda", "planar2", "planar4", "puma5", "puma560", "rx90", "scara", "turntable4", "ur5"};
+  std::mt19937_64 rng(99);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  int cases = 0, verified = 0, checked = 0;
+  double worst_tau = 0.0, worst_v = 0.0, worst_a = 0.0, ratio_sum = 0.0, worst_dev = 0.0;
+  for (const std::string& name : names) {
+    const RobotModel base = loadRobot(name);
+    const CollisionModel model(test::rodScene(base), "test scene");
+    for (int c = 0; c < 200; ++c) {
+      std::vector<VecX> W;
+      const int nw = 3 + c % 8;
+      for (int k = 0; k < nw; ++k) {
+        VecX q(base.dof());
+        for (int j = 0; j < base.dof(); ++j) {
+          const JointLimits& l = base.joints[static_cast<std::size_t>(j)].limits;
+          q[j] = l.q_min + (l.q_max - l.q_min) * (0.1 + 0.8 * U(rng));
+        }
+        W.push_back(q);
+      }
+      std::vector<std::optional<Payload>> pl{Payload{3.0 * U(rng), Vec3(0, 0, 0.02), Mat3::Identity() * 1e-3}};
+      NewtonEulerDynamics dyn(model, pl);
+      const RobotModel& robot = dyn.robot(0);
+      dynamics::Workspace ws(robot);
+      ToppOptions opt;
+      opt.blend_deviation = 0.05 + 0.3 * U(rng);
+      const ToppResult r = parameterizeTopp({robot}, W, dynamics::standardGravity(), opt);
+      if (r.status != ToppStatus::Ok) continue;
+      ++cases;
+      const Peaks p = peaks(robot, ws, r.trajectory, 8);
+      worst_tau = std::max(worst_tau, p.tau);
+      worst_v = std::max(worst_v, p.v);
+      worst_a = std::max(worst_a, p.a);
+      EXPECT_LE(p.v, 1.0 + 1e-9) << name << " " << c;
+      EXPECT_LE(p.a, 1.0 + 1e-9) << name << " " << c;
+      EXPECT_LE(p.tau, 1.0 + 1e-6) << name << " " << c;
+      // Within blend_deviation of every waypoint, at its waypoint time, and exactly at the ends.
+      for (int k = 0; k < nw; ++k) {
+        const double dev = (r.trajectory.position(r.trajectory.waypointTime(k)) - W[static_cast<std::size_t>(k)]).norm();
+        EXPECT_LE(dev, opt.blend_deviation * (1.0 + 1e-9)) << name << " " << c << " waypoint " << k;
+        EXPECT_NEAR(dev, r.trajectory.viaDeviation(k).norm(), 1e-9);
+        worst_dev = std::max(worst_dev, dev / opt.blend_deviation);
+      }
+      EXPECT_TRUE(r.trajectory.position(r.trajectory.duration()).isApprox(W.back(), 1e-12));
+      ToppOptions poly = opt;
+      poly.blend_deviation = 0.0;
+      ratio_sum += r.trajectory.duration() / parameterizeTopp({robot}, W, dynamics::standardGravity(), poly).trajectory.duration();
+      if (c % 8 == 0) {  // coplan's verifier on a subset (it samples at >= 1 kHz)
+        ++checked;
+        VerifyOptions vo;
+        vo.check_collision = false;
+        vo.keep_samples = false;
+        const VerificationReport rep = verify(model, &dyn, r.trajectory, vo);
+        EXPECT_TRUE(rep.verified()) << name << " " << c << ": " << toString(rep.verdict) << " "
+                                    << (rep.first_violation ? rep.first_violation->name : "");
+        EXPECT_EQ(rep.velocity_jumps, 0);
+        verified += rep.verified();
+      }
+    }
+  }
+  std::printf("[topp] blended: %d cases, peaks v %.6f a %.6f torque %.6f, deviation/bound %.4f, duration blended/polyline "
+              "mean %.4f; verifier %d/%d\n",
+              cases, worst_v, worst_a, worst_tau, worst_dev, ratio_sum / cases, verified, checked);
+  EXPECT_GE(cases, 1500);
+  EXPECT_EQ(verified, checked);
+}
+
 TEST(Topp, BadInputIsRejected) {
   const RobotModel robot = loadRobot("planar2");
   ToppOptions opt;
@@ -448,6 +518,9 @@ TEST(Topp, BadInputIsRejected) {
   EXPECT_THROW(ToppSolver({robot}, dynamics::standardGravity(), opt), std::invalid_argument);
   opt = {};
   opt.min_segment_intervals = 1;
+  EXPECT_THROW(ToppSolver({robot}, dynamics::standardGravity(), opt), std::invalid_argument);
+  opt = {};
+  opt.blend_deviation = -0.1;
   EXPECT_THROW(ToppSolver({robot}, dynamics::standardGravity(), opt), std::invalid_argument);
   ToppSolver solver({robot});
   EXPECT_THROW(solver.solve({}), std::invalid_argument);

@@ -109,22 +109,37 @@ PlanAndVerifyResult planAndVerify(const CollisionModel& model, const PlanRequest
     ToppOptions o = req.topp_options;
     o.velocity_scaling = req.velocity_scaling;
     o.acceleration_scaling = req.acceleration_scaling;
+    o.blend_deviation = req.path == PathMode::Blend ? req.topp_blend_deviation : 0.0;
     std::vector<RobotModel> robots;
     for (int i = 0; i < dynamics.robotCount(); ++i) robots.push_back(dynamics.robot(i));
-    auto t0 = Clock::now();
-    ToppSolver solver(std::move(robots), req.g_world, o);
-    const ToppResult& r = solver.solve(timing.waypoints);
-    out.times.time_law += since(t0);
-    if (r.status == ToppStatus::Ok) {
-      timed = true;
+    auto runTopp = [&](const ToppOptions& opt) {
+      auto t0 = Clock::now();
+      ToppSolver solver(robots, req.g_world, opt);
+      const ToppResult& r = solver.solve(timing.waypoints);
+      out.times.time_law += since(t0);
+      if (r.status != ToppStatus::Ok) {
+        out.time_law_note = "TOPP-RA: " + r.message + "; the trapezoid law (point to point) is used instead";
+        return false;
+      }
       out.time_law_used = "topp";
-      out.path_mode_used = PathMode::PointToPoint;  // the polyline, at rest at its corners
+      out.path_mode_used = opt.blend_deviation > 0.0 ? PathMode::Blend : PathMode::PointToPoint;
       t0 = Clock::now();
       out.report = verify(model, &dynamics, r.trajectory, req.verify);
       out.times.verification += since(t0);
       out.trajectory = r.trajectory;
-    } else {
-      out.time_law_note = "TOPP-RA: " + r.message + "; the trapezoid law (point to point) is used instead";
+      return true;
+    };
+    timed = runTopp(o);
+    if (timed && o.blend_deviation > 0.0 && out.report.count(Verdict::Collision) > 0) {
+      out.path_mode_reason = "the blended TOPP-RA trajectory collides";
+      if (out.report.first_violation && out.report.first_violation->kind == Verdict::Collision)
+        out.path_mode_reason += " (" + out.report.first_violation->name + " at t = " +
+                                num(out.report.first_violation->time) + " s)";
+      out.path_mode_reason += ": the blends leave the planned path near the via points, so the polyline is timed";
+      o.blend_deviation = 0.0;
+      timed = runTopp(o);
+    }
+    if (!timed) {
       timing.law = TimeLaw::Trapezoid;
       timing.sync = SyncMode::Straight;
       out.time_law_used = toString(TimeLaw::Trapezoid);

@@ -109,6 +109,8 @@ void ToppOptions::validate() const {
   unit(torque_margin, "torque_margin");
   if (grid_intervals < 1 || grid_intervals > 1000000)
     throw std::invalid_argument("ToppOptions: grid_intervals must be in [1, 1e6], got " + std::to_string(grid_intervals));
+  if (!(blend_deviation >= 0.0) || !std::isfinite(blend_deviation))
+    throw std::invalid_argument("ToppOptions: blend_deviation must be finite and >= 0, got " + num(blend_deviation));
   if (min_segment_intervals < 2 || min_segment_intervals > 1000000)
     throw std::invalid_argument("ToppOptions: min_segment_intervals must be in [2, 1e6] (the path speed is 0 at both "
                                 "ends of a segment), got " + std::to_string(min_segment_intervals));
@@ -124,83 +126,124 @@ struct ToppSolver::Impl {
   int n = 0;
   VecX vmax, amax, dmax, tmax, fs, fv;  // stacked; scaled limits
 
-  // Path: distinct consecutive points, segments between them.
-  MatX P;                      // n x points
+  // Polyline: distinct consecutive points, unit directions of the segments between them, and
+  // the blend half-length ℓ_k at each point (0: a corner run at rest, and both ends).
+  MatX P, D;
   std::vector<int> wp_point;   // waypoint -> point
-  std::vector<double> seg_len, seg_xv, seg_ua, seg_ud, seg_ud_rest;
-  MatX D;                      // n x segments, unit directions
-  std::vector<double> local;   // scratch: grid of one segment
+  std::vector<double> seg_len, ell;
+  // Path pieces in order: lines (of a segment, between its blends) and blends (at a point).
+  struct Piece {
+    bool blend = false;
+    int index = 0;       // segment (line) or point (blend)
+    double S = 0.0, L = 0.0;  // global start and length of the path parameter
+  };
+  std::vector<Piece> pieces;
+  std::vector<double> local;   // scratch: grid of one piece
   // Grid: M + 1 points, M intervals.
   std::vector<double> s;
-  std::vector<int> iseg;       // segment of interval i
-  std::vector<int> point_knot; // point -> grid index
-  std::vector<int> gpoint;     // grid index -> point, or -1
-  std::vector<double> xhi;     // velocity bound per grid point (0 at rest points)
+  std::vector<int> ipiece;     // piece of interval i
+  std::vector<char> rest;      // grid point at rest (path ends, unblended corners)
+  std::vector<int> point_knot; // point -> grid index (rest point, or the blend's middle)
   MatX Q;                      // n x (M + 1)
+  MatX D1l, D2l, D1r, D2r;     // n x M: q'(s), q''(s) at both ends of each interval
   MatX Al, Bl, Cl, Ar, Br, Cr; // n x M: torque coefficients at both ends of each interval
+  std::vector<double> xv, ua, ud;  // per interval: bound on x, line acceleration bounds
   std::vector<double> Kl, Ku, x;
   Stage stage;
-  std::vector<double> knot_t;
-  MatX knot_qd;
+  MatX dev;
+  VecX v0, v1;
+  std::vector<double> wp_times;
   ToppResult res;
 
-  void coefficients(const Eigen::Ref<const VecX>& q, const Eigen::Ref<const VecX>& d, Eigen::Ref<VecX> a,
-                    Eigen::Ref<VecX> b, Eigen::Ref<VecX> c);
+  // q, q', q'' of piece `pc` at local parameter sl.
+  void evalPath(const Piece& pc, double sl, Eigen::Ref<VecX> q, Eigen::Ref<VecX> d1, Eigen::Ref<VecX> d2) const {
+    if (!pc.blend) {
+      const int k = pc.index;
+      const double s0 = ell[static_cast<std::size_t>(k)] + sl;  // from point k along segment k
+      q = P.col(k) + s0 * D.col(k);
+      d1 = D.col(k);
+      d2.setZero();
+      return;
+    }
+    const int k = pc.index;
+    const double l = ell[static_cast<std::size_t>(k)];
+    const double sig = std::clamp(sl / (2.0 * l), 0.0, 1.0), m = 1.0 - sig;
+    q = P.col(k) + l * (sig * sig * D.col(k) - m * m * D.col(k - 1));
+    d1 = m * D.col(k - 1) + sig * D.col(k);
+    d2 = (D.col(k) - D.col(k - 1)) / (2.0 * l);
+  }
+  void coefficients(const Eigen::Ref<const VecX>& q, const Eigen::Ref<const VecX>& d1, const Eigen::Ref<const VecX>& d2,
+                    Eigen::Ref<VecX> a, Eigen::Ref<VecX> b, Eigen::Ref<VecX> c);
   void buildStage(int i);
-  void solve(const std::vector<VecX>& waypoints);
+  void solve(const std::vector<VecX>& waypoints, double blend_deviation);
   void fail(const std::string& why) {
     res.status = ToppStatus::Infeasible;
     res.message = why;
   }
 };
 
-void ToppSolver::Impl::coefficients(const Eigen::Ref<const VecX>& q, const Eigen::Ref<const VecX>& d,
-                                    Eigen::Ref<VecX> a, Eigen::Ref<VecX> b, Eigen::Ref<VecX> c) {
+// Γ = a s̈ + b ṡ² + c along the path: a = A(q) q', b = A(q) q'' + C(q, q') q', c = Q(q), each one
+// Newton-Euler pass without friction (bounded separately, buildStage).
+void ToppSolver::Impl::coefficients(const Eigen::Ref<const VecX>& q, const Eigen::Ref<const VecX>& d1,
+                                    const Eigen::Ref<const VecX>& d2, Eigen::Ref<VecX> a, Eigen::Ref<VecX> b,
+                                    Eigen::Ref<VecX> c) {
   dynamics::Options no_friction;
-  no_friction.friction = false;  // friction is bounded separately (buildStage)
+  no_friction.friction = false;
   const Vec3 g0 = Vec3::Zero();
   for (std::size_t r = 0; r < robots.size(); ++r) {
     const int o = offset[r], m = size[r];
     const auto qr = q.segment(o, m);
-    const auto dr = d.segment(o, m);
-    c.segment(o, m) = dynamics::rnea(robots[r], ws[r], qr, zeros[r], zeros[r], g, no_friction);     // Q(q)
-    a.segment(o, m) = dynamics::rnea(robots[r], ws[r], qr, zeros[r], dr, g0, no_friction);         // A(q) d
-    b.segment(o, m) = dynamics::rnea(robots[r], ws[r], qr, dr, zeros[r], g0, no_friction);         // C(q, d) d
+    c.segment(o, m) = dynamics::rnea(robots[r], ws[r], qr, zeros[r], zeros[r], g, no_friction);
+    a.segment(o, m) = dynamics::rnea(robots[r], ws[r], qr, zeros[r], d1.segment(o, m), g0, no_friction);
+    b.segment(o, m) = dynamics::rnea(robots[r], ws[r], qr, d1.segment(o, m), d2.segment(o, m), g0, no_friction);
   }
 }
 
 // Rows of interval i (s_i → s_{i+1}) in (u, x_i), given the controllable set K_{i+1}.
 void ToppSolver::Impl::buildStage(int i) {
   const auto iu = static_cast<std::size_t>(i);
-  const int k = iseg[iu];
-  const auto ku = static_cast<std::size_t>(k);
+  const bool blend = pieces[static_cast<std::size_t>(ipiece[iu])].blend;
   const double delta = s[iu + 1] - s[iu];
-  const bool rest_next = xhi[iu + 1] == 0.0;
-  const double ua = seg_ua[ku], ud = rest_next ? seg_ud_rest[ku] : seg_ud[ku];
-  stage.reset(0.0, xhi[iu], std::max(ua, ud));
-  stage.up.push_back({ua, 0.0});
-  stage.lo.push_back({-ud, 0.0});
-  // x_{i+1} = x + 2 Δ u ∈ [Kl_{i+1}, Ku_{i+1}].
   const double h = 0.5 / delta;
+  stage.reset(0.0, rest[iu] ? 0.0 : xv[iu], blend ? 1e3 * amax.maxCoeff() : std::max(ua[iu], ud[iu]));
+  // Velocity at the right end (the left one is the x bound above); x_{i+1} = x + 2 Δ u.
+  stage.up.push_back({xv[iu] * h, -h});
+  // x_{i+1} ∈ [Kl_{i+1}, Ku_{i+1}].
   stage.up.push_back({Ku[iu + 1] * h, -h});
   stage.lo.push_back({Kl[iu + 1] * h, -h});
+  if (!blend) {
+    stage.up.push_back({ua[iu], 0.0});
+    stage.lo.push_back({-ud[iu], 0.0});
+  } else {
+    // q̈ = q'' x + q' u, linear in s over the interval (q' linear, q'' constant, x linear, u
+    // constant): bounded at both ends, |q̈_j| <= min(a_j, d_j) (whether it brakes depends on
+    // the state, so the smaller limit).
+    for (int j = 0; j < n; ++j) {
+      const double A = std::min(amax[j], dmax[j]);
+      const double a1 = D1l(j, i), a2 = D2l(j, i), b1 = D1r(j, i), b2 = D2r(j, i);
+      stage.add(a1, a2, A);
+      stage.add(-a1, -a2, A);
+      stage.add(b1 + 2.0 * delta * b2, b2, A);
+      stage.add(-(b1 + 2.0 * delta * b2), -b2, A);
+    }
+  }
   if (!opt.torque) return;
-  const double xbar = seg_xv[ku];
+  const double xbar = std::isfinite(xv[iu]) && xv[iu] > 0.0 ? xv[iu] : 1.0;
   const double sx = std::sqrt(xbar);
   for (int j = 0; j < n; ++j) {
-    const double dj = D(j, k);
     const double T = opt.torque_margin * tmax[j];
-    // Friction f = Fs sign(q̇) + Fv q̇ with q̇ = d ṡ: 0 at rest, else sign(d) (Fs + Fv |d| ṡ), and
-    // 0 <= ṡ = sqrt(x) <= (x + x̄)/(2 sqrt(x̄)) (tangent of the concave root): f lies between 0
-    // and sign(d) (φ x + ψ), both linear in x.
+    // Friction f = Fs sign(q̇) + Fv q̇ with q̇ = q' ṡ, |q'_j| <= m_j over the interval, and
+    // 0 <= ṡ = sqrt(x) <= (x + x̄)/(2 sqrt(x̄)) (tangent of the concave root): |f| <= φ x + ψ,
+    // and f has the sign of q' (0 at rest). When q' keeps one sign over the interval f lies
+    // between 0 and sign(q') (φ x + ψ), else anywhere in ±(φ x + ψ).
     double phi_up = 0.0, psi_up = 0.0, phi_lo = 0.0, psi_lo = 0.0;
-    if (dj != 0.0 && (fs[j] != 0.0 || fv[j] != 0.0)) {
-      const double phi = fv[j] * std::abs(dj) / (2.0 * sx), psi = fs[j] + fv[j] * std::abs(dj) * 0.5 * sx;
-      if (dj > 0.0) {
-        phi_up = phi, psi_up = psi;
-      } else {
-        phi_lo = -phi, psi_lo = -psi;
-      }
+    const double dl = D1l(j, i), dr = D1r(j, i);
+    if ((dl != 0.0 || dr != 0.0) && (fs[j] != 0.0 || fv[j] != 0.0)) {
+      const double mj = std::max(std::abs(dl), std::abs(dr));
+      const double phi = fv[j] * mj / (2.0 * sx), psi = fs[j] + fv[j] * mj * 0.5 * sx;
+      const bool pos = dl >= 0.0 && dr >= 0.0, neg = dl <= 0.0 && dr <= 0.0;
+      if (!neg) phi_up = phi, psi_up = psi;
+      if (!pos) phi_lo = -phi, psi_lo = -psi;
     }
     // Left end: Γ = A u + B x + C + f.
     const double A = Al(j, i), B = Bl(j, i), C = Cl(j, i);
@@ -213,7 +256,7 @@ void ToppSolver::Impl::buildStage(int i) {
   }
 }
 
-void ToppSolver::Impl::solve(const std::vector<VecX>& W) {
+void ToppSolver::Impl::solve(const std::vector<VecX>& W, double blend_deviation) {
   res.status = ToppStatus::Ok;
   res.message.clear();
   if (W.empty()) throw std::invalid_argument("TOPP-RA: no waypoints");
@@ -232,111 +275,132 @@ void ToppSolver::Impl::solve(const std::vector<VecX>& W) {
     wp_point[w] = npts - 1;
   }
   const int nseg = npts - 1;
-  const auto useg = static_cast<std::size_t>(std::max(0, nseg));
-  seg_len.resize(useg);
-  seg_xv.resize(useg);
-  seg_ua.resize(useg);
-  seg_ud.resize(useg);
-  seg_ud_rest.resize(useg);
+  seg_len.resize(static_cast<std::size_t>(std::max(0, nseg)));
   D.resize(n, std::max(0, nseg));
   double L = 0.0;
   for (int k = 0; k < nseg; ++k) {
-    const auto ku = static_cast<std::size_t>(k);
     D.col(k) = P.col(k + 1) - P.col(k);
-    seg_len[ku] = D.col(k).norm();
-    D.col(k) /= seg_len[ku];
-    L += seg_len[ku];
-    // Unit-arc-length limits: |d_j| ṡ <= v_j, |d_j| s̈ <= a_j speeding up, <= d_j braking. Into
-    // rest the verifier checks the last instant (q̇ = 0) against a_max: min(a, d) there.
-    double sv = kInf, sa = kInf, sd = kInf, sr = kInf;
-    for (int j = 0; j < n; ++j) {
-      const double dj = std::abs(D(j, k));
-      if (dj == 0.0) continue;
-      sv = std::min(sv, vmax[j] / dj);
-      sa = std::min(sa, amax[j] / dj);
-      sd = std::min(sd, dmax[j] / dj);
-      sr = std::min(sr, std::min(amax[j], dmax[j]) / dj);
-    }
-    seg_xv[ku] = sv * sv;
-    seg_ua[ku] = sa;
-    seg_ud[ku] = sd;
-    seg_ud_rest[ku] = sr;
+    seg_len[static_cast<std::size_t>(k)] = D.col(k).norm();
+    D.col(k) /= seg_len[static_cast<std::size_t>(k)];
   }
-
-  // Grid: per grid point its segment (that of the interval starting there; the last segment
-  // for the end) and, for the points of the polyline, the point index.
-  s.clear();
-  iseg.clear();
-  gpoint.clear();
-  point_knot.resize(static_cast<std::size_t>(npts));
-  s.push_back(0.0);
-  gpoint.push_back(0);
-  point_knot[0] = 0;
-  double S0 = 0.0;
+  // Blends: ℓ_k <= half of each neighbouring segment (two blends never overlap) and
+  // ℓ_k |d_k − d_{k−1}| / 4 <= blend_deviation (the distance of the path from point k).
+  ell.assign(static_cast<std::size_t>(npts), 0.0);
+  if (blend_deviation > 0.0)
+    for (int k = 1; k + 1 < npts; ++k) {
+      const double turn = (D.col(k) - D.col(k - 1)).norm();
+      double l = 0.5 * std::min(seg_len[static_cast<std::size_t>(k - 1)], seg_len[static_cast<std::size_t>(k)]);
+      if (turn > 0.0) l = std::min(l, 4.0 * blend_deviation / turn);
+      ell[static_cast<std::size_t>(k)] = l;
+    }
+  pieces.clear();
   for (int k = 0; k < nseg; ++k) {
     const auto ku = static_cast<std::size_t>(k);
-    const double len = seg_len[ku];
-    const int m = std::max(opt.min_segment_intervals,
-                           static_cast<int>(std::ceil(opt.grid_intervals * len / L - 1e-9)));
-    local.clear();
-    for (int p = 1; p < m; ++p) local.push_back(len * p / m);
-    // Kinematic switching points (speeding up ends, braking starts, or where they meet): with
-    // them on the grid a segment limited by k_v and k_a alone gets the exact minimum-time
-    // profile (the trapezoid / actuator law), not a grid approximation of it.
-    const double xv = seg_xv[ku], ua = seg_ua[ku], ud = seg_ud[ku];
-    const double sa = xv / (2.0 * ua), sb = len - xv / (2.0 * ud);
-    if (sa < sb) {
-      local.push_back(sa);
-      local.push_back(sb);
-    } else {
-      local.push_back(len * ud / (ua + ud));
-    }
-    std::sort(local.begin(), local.end());
-    double prev = 0.0;
-    const double gap = 1e-6 * len;
-    for (const double v : local) {
-      if (v - prev < gap || len - v < gap) continue;
-      iseg.push_back(k);  // interval ending at this point
-      s.push_back(S0 + v);
-      gpoint.push_back(-1);
-      prev = v;
-    }
-    iseg.push_back(k);
-    S0 += len;
-    s.push_back(S0);
-    gpoint.push_back(k + 1);
-    point_knot[static_cast<std::size_t>(k + 1)] = static_cast<int>(s.size()) - 1;
+    if (k > 0 && ell[ku] > 0.0) pieces.push_back({true, k, L, 2.0 * ell[ku]}), L += 2.0 * ell[ku];
+    const double len = seg_len[ku] - ell[ku] - ell[ku + 1];
+    if (len > 1e-9 * seg_len[ku]) pieces.push_back({false, k, L, len}), L += len;
   }
+
+  // Grid, piece by piece. Per-piece intervals by length; a blend's middle is a grid point (the
+  // time there is the waypoint's). A line between two rest points also gets its kinematic
+  // switching points (speeding up ends, braking starts, or where they meet): limited by k_v and
+  // k_a alone it then gets the exact minimum-time profile (the trapezoid / actuator law).
+  s.clear();
+  ipiece.clear();
+  rest.clear();
+  point_knot.assign(static_cast<std::size_t>(npts), 0);
+  s.push_back(0.0);
+  rest.push_back(1);
+  for (std::size_t pi = 0; pi < pieces.size(); ++pi) {
+    const Piece& pc = pieces[pi];
+    int m = std::max(opt.min_segment_intervals, static_cast<int>(std::ceil(opt.grid_intervals * pc.L / L - 1e-9)));
+    if (pc.blend) m += m % 2;
+    local.clear();
+    for (int p = 1; p < m; ++p) local.push_back(pc.L * p / m);
+    const int k = pc.index;
+    const bool rest_start = !pc.blend && ell[static_cast<std::size_t>(k)] == 0.0;
+    const bool rest_end = !pc.blend && ell[static_cast<std::size_t>(k + 1)] == 0.0;
+    if (rest_start && rest_end) {
+      double sv = kInf, sa = kInf, sd = kInf;
+      for (int j = 0; j < n; ++j) {
+        const double dj = std::abs(D(j, k));
+        if (dj == 0.0) continue;
+        sv = std::min(sv, vmax[j] / dj);
+        sa = std::min(sa, amax[j] / dj);
+        sd = std::min(sd, dmax[j] / dj);
+      }
+      const double x_v = sv * sv, s_a = x_v / (2.0 * sa), s_b = pc.L - x_v / (2.0 * sd);
+      if (s_a < s_b) {
+        local.push_back(s_a);
+        local.push_back(s_b);
+      } else {
+        local.push_back(pc.L * sd / (sa + sd));
+      }
+      std::sort(local.begin(), local.end());
+    }
+    double prev = 0.0;
+    const double gap = 1e-6 * pc.L;
+    for (const double v : local) {
+      if (v - prev < gap || pc.L - v < gap) continue;
+      ipiece.push_back(static_cast<int>(pi));
+      s.push_back(pc.S + v);
+      rest.push_back(0);
+      prev = v;
+      if (pc.blend && std::abs(v - 0.5 * pc.L) <= 1e-12 * pc.L) point_knot[static_cast<std::size_t>(k)] = static_cast<int>(s.size()) - 1;
+    }
+    ipiece.push_back(static_cast<int>(pi));
+    s.push_back(pc.S + pc.L);
+    const bool end_rest = !pc.blend && ell[static_cast<std::size_t>(k + 1)] == 0.0 &&
+                          (pi + 1 == pieces.size() || !pieces[pi + 1].blend);
+    rest.push_back(end_rest ? 1 : 0);
+    if (end_rest) point_knot[static_cast<std::size_t>(k + 1)] = static_cast<int>(s.size()) - 1;
+  }
+  if (!pieces.empty()) rest.back() = 1;
   const int M = static_cast<int>(s.size()) - 1;
   const auto uM = static_cast<std::size_t>(M);
 
-  // Configurations and velocity bounds at the grid points; rest at every point of the polyline.
+  // Path values at the grid points and both ends of every interval.
   Q.resize(n, M + 1);
-  xhi.assign(uM + 1, 0.0);
-  for (int i = 0; i <= M; ++i) {
+  D1l.resize(n, M), D2l.resize(n, M), D1r.resize(n, M), D2r.resize(n, M);
+  xv.assign(uM, 0.0);
+  ua.assign(uM, 0.0);
+  ud.assign(uM, 0.0);
+  Q.col(0) = P.col(0);
+  for (int i = 0; i < M; ++i) {
     const auto ui = static_cast<std::size_t>(i);
-    if (gpoint[ui] >= 0) {
-      Q.col(i) = P.col(gpoint[ui]);  // exact, at rest
-      continue;
+    const Piece& pc = pieces[static_cast<std::size_t>(ipiece[ui])];
+    evalPath(pc, s[ui] - pc.S, Q.col(i), D1l.col(i), D2l.col(i));
+    evalPath(pc, s[ui + 1] - pc.S, Q.col(i + 1), D1r.col(i), D2r.col(i));
+    // Unit-parameter limits: |q'_j| ṡ <= v_j with |q'_j| at most its larger end value (q' is
+    // linear in s); on a line |q'_j| s̈ <= a_j speeding up, <= d_j braking, and into rest the
+    // verifier checks the last instant (q̇ = 0) against a_max: min(a, d) there.
+    double sv = kInf, sa = kInf, sd = kInf;
+    for (int j = 0; j < n; ++j) {
+      const double dj = std::max(std::abs(D1l(j, i)), std::abs(D1r(j, i)));
+      if (dj == 0.0) continue;
+      sv = std::min(sv, vmax[j] / dj);
+      sa = std::min(sa, amax[j] / dj);
+      sd = std::min(sd, (rest[ui + 1] ? std::min(amax[j], dmax[j]) : dmax[j]) / dj);
     }
-    const int k = iseg[ui];
-    const double sk = s[static_cast<std::size_t>(point_knot[static_cast<std::size_t>(k)])];
-    Q.col(i) = P.col(k) + (s[ui] - sk) * D.col(k);
-    xhi[ui] = seg_xv[static_cast<std::size_t>(k)];
+    xv[ui] = sv * sv;
+    ua[ui] = sa;
+    ud[ui] = sd;
   }
+  // Rest points are polyline points: exact.
+  for (int k = 0; k < npts; ++k)
+    if (ell[static_cast<std::size_t>(k)] == 0.0) Q.col(point_knot[static_cast<std::size_t>(k)]) = P.col(k);
 
-  // Torque coefficients at both ends of every interval.
+  // Torque coefficients at both ends of every interval (shared inside a piece).
   if (opt.torque && M > 0) {
     Al.resize(n, M), Bl.resize(n, M), Cl.resize(n, M), Ar.resize(n, M), Br.resize(n, M), Cr.resize(n, M);
     for (int i = 0; i < M; ++i) {
       const auto ui = static_cast<std::size_t>(i);
-      const int k = iseg[ui];
-      if (i > 0 && iseg[ui - 1] == k) {
+      if (i > 0 && ipiece[ui - 1] == ipiece[ui]) {
         Al.col(i) = Ar.col(i - 1), Bl.col(i) = Br.col(i - 1), Cl.col(i) = Cr.col(i - 1);
       } else {
-        coefficients(Q.col(i), D.col(k), Al.col(i), Bl.col(i), Cl.col(i));
+        coefficients(Q.col(i), D1l.col(i), D2l.col(i), Al.col(i), Bl.col(i), Cl.col(i));
       }
-      coefficients(Q.col(i + 1), D.col(k), Ar.col(i), Br.col(i), Cr.col(i));
+      coefficients(Q.col(i + 1), D1r.col(i), D2r.col(i), Ar.col(i), Br.col(i), Cr.col(i));
     }
   }
 
@@ -348,13 +412,12 @@ void ToppSolver::Impl::solve(const std::vector<VecX>& W) {
     buildStage(i);
     double lo = 0.0, hi = 0.0;
     if (!stage.project(lo, hi)) {
-      fail("no admissible path speed at s = " + num(s[ui]) + " (of " + num(L) + ", segment " +
-           std::to_string(iseg[ui] + 1) + "): the torque limits (margin " + num(opt.torque_margin) +
-           ") cannot be met there, even at rest");
+      fail("no admissible path speed at s = " + num(s[ui]) + " (of " + num(L) +
+           "): the torque limits (margin " + num(opt.torque_margin) + ") cannot be met there, even at rest");
       break;
     }
     lo = std::max(0.0, lo);
-    hi = std::max(lo, std::min(hi, xhi[ui]));
+    hi = std::max(lo, hi);
     Kl[ui] = lo;
     Ku[ui] = hi;
   }
@@ -372,7 +435,7 @@ void ToppSolver::Impl::solve(const std::vector<VecX>& W) {
       const double u = std::max(u_hi, u_lo);  // u_hi < u_lo only by rounding (x_i ∈ K_i)
       double xn = x[ui] + 2.0 * (s[ui + 1] - s[ui]) * u;
       xn = std::clamp(xn, Kl[ui + 1], Ku[ui + 1]);
-      x[ui + 1] = std::max(0.0, xn);
+      x[ui + 1] = rest[ui + 1] ? 0.0 : std::max(0.0, xn);
       if (x[ui] == 0.0 && x[ui + 1] == 0.0) {
         fail("the path speed stays 0 at s = " + num(s[ui]) + ": the torque limits hold the robot there");
         break;
@@ -392,22 +455,35 @@ void ToppSolver::Impl::solve(const std::vector<VecX>& W) {
     return;
   }
 
-  // Knots: t_{i+1} = t_i + 2 Δ / (ṡ_i + ṡ_{i+1}), q̇ = d ṡ, constant q̈ = d s̈ between.
-  knot_t.resize(uM + 1);
-  knot_qd.resize(n, M + 1);
-  knot_t[0] = 0.0;
-  for (int i = 0; i <= M; ++i) {
+  // Pieces: t_{i+1} − t_i = 2 Δ / (ṡ_i + ṡ_{i+1}); constant s̈ between grid points.
+  Trajectory& traj = res.trajectory;
+  traj.beginPieces(n, P.col(0));
+  std::vector<double>& knot_t = local;  // scratch reuse: knot times
+  knot_t.assign(uM + 1, 0.0);
+  for (int i = 0; i < M; ++i) {
     const auto ui = static_cast<std::size_t>(i);
-    if (res.sd[ui] == 0.0) {
-      knot_qd.col(i).setZero();
+    const double dt = 2.0 * (s[ui + 1] - s[ui]) / (res.sd[ui] + res.sd[ui + 1]);
+    knot_t[ui + 1] = knot_t[ui] + dt;
+    const Piece& pc = pieces[static_cast<std::size_t>(ipiece[ui])];
+    if (pc.blend) {
+      const int k = pc.index;
+      traj.appendBlendPiece(dt, P.col(k), D.col(k - 1), D.col(k), ell[static_cast<std::size_t>(k)], s[ui] - pc.S,
+                            res.sd[ui], s[ui + 1] - pc.S, res.sd[ui + 1]);
     } else {
-      knot_qd.col(i) = D.col(iseg[std::min(ui, uM - 1)]) * res.sd[ui];
+      v0 = D1l.col(i) * res.sd[ui];
+      v1 = D1r.col(i) * res.sd[ui + 1];
+      traj.appendQuadraticPiece(dt, Q.col(i), v0, Q.col(i + 1), v1);
     }
-    if (i < M) knot_t[ui + 1] = knot_t[ui] + 2.0 * (s[ui + 1] - s[ui]) / (res.sd[ui] + res.sd[ui + 1]);
   }
-  std::vector<int>& wk = point_knot;  // reuse: waypoint knots into wp_point
-  for (std::size_t w = 0; w < W.size(); ++w) wp_point[w] = wk[static_cast<std::size_t>(wp_point[w])];
-  res.trajectory.assignPiecewiseQuadratic(knot_t, Q, knot_qd, wp_point);
+  wp_times.resize(W.size());
+  dev.resize(n, static_cast<Eigen::Index>(W.size()));
+  for (std::size_t w = 0; w < W.size(); ++w) {
+    const int k = wp_point[w];
+    const int knot = point_knot[static_cast<std::size_t>(k)];
+    wp_times[w] = knot_t[static_cast<std::size_t>(knot)];
+    dev.col(static_cast<Eigen::Index>(w)) = Q.col(knot) - P.col(k);
+  }
+  traj.endPieces(P.col(npts - 1), wp_times, dev);
 }
 
 ToppSolver::ToppSolver(std::vector<RobotModel> robots, const Vec3& g_world, const ToppOptions& options)
@@ -441,6 +517,8 @@ ToppSolver::ToppSolver(std::vector<RobotModel> robots, const Vec3& g_world, cons
       m.fv[j] = std::abs(joint.viscous);
       ++j;
     }
+  m.v0.resize(m.n);
+  m.v1.resize(m.n);
   m.stage.up.reserve(static_cast<std::size_t>(4 * m.n + 4));
   m.stage.lo.reserve(static_cast<std::size_t>(4 * m.n + 4));
 }
@@ -450,7 +528,7 @@ ToppSolver::ToppSolver(ToppSolver&&) noexcept = default;
 ToppSolver& ToppSolver::operator=(ToppSolver&&) noexcept = default;
 
 const ToppResult& ToppSolver::solve(const std::vector<VecX>& waypoints) {
-  impl_->solve(waypoints);
+  impl_->solve(waypoints, impl_->opt.blend_deviation);
   return impl_->res;
 }
 const ToppResult& ToppSolver::result() const { return impl_->res; }

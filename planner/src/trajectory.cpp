@@ -298,6 +298,27 @@ void Trajectory::evaluateUnscaled(double tau, Eigen::Ref<VecX> q, Eigen::Ref<Vec
 
 void Trajectory::evaluatePiece(const Piece& p, double s, Eigen::Ref<VecX> q, Eigen::Ref<VecX> qd,
                                Eigen::Ref<VecX> qdd) const {
+  if (p.blend) {
+    // Path parameter from the nearer end (exact at both), then the Bézier and its derivatives.
+    const double sdd = (p.sd1 - p.sd0) / p.dur, r = p.dur - s;
+    double sl, sd;
+    if (s <= r) {
+      sl = p.s0 + s * (p.sd0 + 0.5 * sdd * s);
+      sd = p.sd0 + sdd * s;
+    } else {
+      sl = p.s1 - r * (p.sd1 - 0.5 * sdd * r);
+      sd = p.sd1 - sdd * r;
+    }
+    const double sig = std::clamp(sl / (2.0 * p.ell), 0.0, 1.0), m = 1.0 - sig;
+    for (int j = 0; j < n_; ++j) {
+      const BlendJoint& b = blends_[p.offset + static_cast<std::size_t>(j)];
+      const double d1 = m * b.d_in + sig * b.d_out, d2 = (b.d_out - b.d_in) / (2.0 * p.ell);
+      q[j] = b.P + p.ell * (sig * sig * b.d_out - m * m * b.d_in);
+      qd[j] = d1 * sd;
+      qdd[j] = d2 * sd * sd + d1 * sdd;
+    }
+    return;
+  }
   if (!p.quadratic) {
     for (int j = 0; j < n_; ++j)
       profiles_[p.offset + static_cast<std::size_t>(j)].evaluate(s, q[j], qd[j], qdd[j]);
@@ -372,45 +393,60 @@ Trajectory Trajectory::timeScaled(double s) const {
 
 namespace coplan::planner {
 
-void Trajectory::assignPiecewiseQuadratic(const std::vector<double>& t, const MatX& q, const MatX& qd,
-                                          const std::vector<int>& waypoint_knots) {
-  const auto K = static_cast<Eigen::Index>(t.size());
-  if (K < 1 || q.cols() != K || qd.cols() != K || q.rows() != qd.rows() || q.rows() < 1)
-    throw std::invalid_argument("Trajectory::assignPiecewiseQuadratic: inconsistent knot sizes");
-  n_ = static_cast<int>(q.rows());
+void Trajectory::beginPieces(int dof, const Eigen::Ref<const VecX>& q_start) {
+  if (dof < 1 || q_start.size() != dof) throw std::invalid_argument("Trajectory::beginPieces: bad dof");
+  n_ = dof;
   scale_ = 1.0;
-  T_ = t.back();
-  q_start_ = q.col(0);
-  q_end_ = q.col(K - 1);
+  T_ = 0.0;
+  q_start_ = q_start;
   pieces_.clear();
   quads_.clear();
+  blends_.clear();
   profiles_.clear();
   starts_.clear();
-  for (Eigen::Index k = 0; k + 1 < K; ++k) {
-    const double dur = t[static_cast<std::size_t>(k + 1)] - t[static_cast<std::size_t>(k)];
-    if (!(dur > 0.0) || !std::isfinite(dur))
-      throw std::invalid_argument("Trajectory::assignPiecewiseQuadratic: knot times must be strictly increasing");
-    Piece piece;
-    piece.t0 = t[static_cast<std::size_t>(k)];
-    piece.dur = dur;
-    piece.quadratic = true;
-    piece.offset = quads_.size();
-    for (int j = 0; j < n_; ++j) {
-      const double v0 = qd(j, k), v1 = qd(j, k + 1);
-      quads_.push_back({q(j, k), v0, q(j, k + 1), v1, (v1 - v0) / dur});
-    }
-    pieces_.push_back(piece);
-    starts_.push_back(piece.t0);
-  }
-  waypoint_times_.resize(waypoint_knots.size());
-  deviation_.resize(waypoint_knots.size());
-  for (std::size_t w = 0; w < waypoint_knots.size(); ++w) {
-    const int k = waypoint_knots[w];
-    if (k < 0 || k >= K) throw std::invalid_argument("Trajectory::assignPiecewiseQuadratic: waypoint knot out of range");
-    waypoint_times_[w] = t[static_cast<std::size_t>(k)];
-    if (deviation_[w].size() != n_) deviation_[w].resize(n_);
-    deviation_[w].setZero();
-  }
+}
+
+void Trajectory::appendQuadraticPiece(double dur, const Eigen::Ref<const VecX>& q0, const Eigen::Ref<const VecX>& v0,
+                                      const Eigen::Ref<const VecX>& q1, const Eigen::Ref<const VecX>& v1) {
+  if (!(dur > 0.0) || !std::isfinite(dur))
+    throw std::invalid_argument("Trajectory::appendQuadraticPiece: duration must be positive and finite");
+  Piece piece;
+  piece.t0 = T_;
+  piece.dur = dur;
+  piece.quadratic = true;
+  piece.offset = quads_.size();
+  for (int j = 0; j < n_; ++j) quads_.push_back({q0[j], v0[j], q1[j], v1[j], (v1[j] - v0[j]) / dur});
+  pieces_.push_back(piece);
+  starts_.push_back(piece.t0);
+  T_ += dur;
+}
+
+void Trajectory::appendBlendPiece(double dur, const Eigen::Ref<const VecX>& P, const Eigen::Ref<const VecX>& d_in,
+                                  const Eigen::Ref<const VecX>& d_out, double ell, double s0, double sd0, double s1,
+                                  double sd1) {
+  if (!(dur > 0.0) || !std::isfinite(dur) || !(ell > 0.0))
+    throw std::invalid_argument("Trajectory::appendBlendPiece: duration and blend length must be positive");
+  Piece piece;
+  piece.t0 = T_;
+  piece.dur = dur;
+  piece.blend = true;
+  piece.offset = blends_.size();
+  piece.ell = ell, piece.s0 = s0, piece.sd0 = sd0, piece.s1 = s1, piece.sd1 = sd1;
+  for (int j = 0; j < n_; ++j) blends_.push_back({P[j], d_in[j], d_out[j]});
+  pieces_.push_back(piece);
+  starts_.push_back(piece.t0);
+  T_ += dur;
+}
+
+void Trajectory::endPieces(const Eigen::Ref<const VecX>& q_end, const std::vector<double>& waypoint_times,
+                           const MatX& deviation) {
+  if (q_end.size() != n_ || deviation.rows() != n_ ||
+      deviation.cols() != static_cast<Eigen::Index>(waypoint_times.size()))
+    throw std::invalid_argument("Trajectory::endPieces: inconsistent sizes");
+  q_end_ = q_end;
+  waypoint_times_.assign(waypoint_times.begin(), waypoint_times.end());
+  deviation_.resize(waypoint_times.size());
+  for (std::size_t w = 0; w < waypoint_times.size(); ++w) deviation_[w] = deviation.col(static_cast<Eigen::Index>(w));
 }
 
 }  // namespace coplan::planner

@@ -28,12 +28,15 @@ struct PlanRequest {
   VerifyOptions verify;      ///< sample rate, clearance, β
   bool retime = true;
   RetimeOptions retime_options;
-  /// Time the planned polyline with TOPP-RA (topp.hpp: velocity, acceleration and torque limits,
-  /// payloads included) instead of `law`; `path` and `sync` do not apply. When TOPP-RA finds no
-  /// admissible speed (gravity beyond a torque limit), the trapezoid law point to point is used
-  /// and PlanAndVerifyResult::time_law_note says so.
+  /// Time the planned path with TOPP-RA (topp.hpp: velocity, acceleration and torque limits,
+  /// payloads included) instead of `law`; `sync` does not apply. With path Blend the corners are
+  /// blended (ToppOptions::blend_deviation = topp_blend_deviation); when that motion collides the
+  /// polyline itself is timed (at rest at its corners), as for the blended trapezoid. When TOPP-RA
+  /// finds no admissible speed (gravity beyond a torque limit), the trapezoid law point to point
+  /// is used and PlanAndVerifyResult::time_law_note says so.
   bool topp = false;
-  ToppOptions topp_options;  ///< its scaling fields are overridden by the two below
+  ToppOptions topp_options;  ///< scaling and blend fields are overridden by the ones below
+  double topp_blend_deviation = 0.1;  ///< rad (joint-space distance from a waypoint), path Blend
   /// MoveIt-style factors in (0, 1] on every joint's v_max and on a_max and d_max, for every law
   /// (the verification still checks the robots' own limits).
   double velocity_scaling = 1.0;

@@ -32,6 +32,12 @@ struct ToppOptions {
   /// Grid: about this many intervals over the whole path, spread by segment length, at least
   /// min_segment_intervals per segment, plus the kinematic switching points of each segment.
   int grid_intervals = 100;
+  /// Corner blends: at each interior waypoint the path leaves the polyline on a quadratic Bézier
+  /// tangent to both segments, at most this far (joint-space Euclidean distance, rad or m) from
+  /// the waypoint and over at most half of each neighbouring segment; the path speed need not
+  /// vanish there. 0: the polyline itself, at rest at every corner (the path the planner
+  /// certified; the blended one must be checked again, as the pipeline's verification does).
+  double blend_deviation = 0.0;
   int min_segment_intervals = 4;
   /// Throws std::invalid_argument naming the bad field.
   void validate() const;

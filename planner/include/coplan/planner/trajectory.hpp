@@ -89,15 +89,24 @@ class Trajectory {
   int pieceCount() const { return static_cast<int>(pieces_.size()); }
   double pieceStart(int k) const { return scale_ * pieces_[static_cast<std::size_t>(k)].t0; }
 
-  /// Replaces this trajectory by one of constant acceleration between knots (time scale 1):
-  /// at t[k] (t[0] = 0, strictly increasing) position q.col(k) and velocity qd.col(k), between
-  /// knots k and k+1 the acceleration (qd_{k+1} − qd_k)/(t_{k+1} − t_k). The knots must be
-  /// consistent, q_{k+1} − q_k = (qd_k + qd_{k+1})(t_{k+1} − t_k)/2 (each piece is evaluated
-  /// from its nearer end, so both ends are exact). waypoint_knots[w]: the knot of waypoint w.
-  /// Reuses this object's storage (no allocation when it already held as many pieces).
-  /// Used by the TOPP-RA law (topp.hpp). Throws std::invalid_argument on inconsistent sizes.
-  void assignPiecewiseQuadratic(const std::vector<double>& t, const MatX& q, const MatX& qd,
-                                const std::vector<int>& waypoint_knots);
+  /// Builder of path-following trajectories (the TOPP-RA law, topp.hpp): beginPieces clears
+  /// this trajectory (time scale 1, storage kept, so rebuilding one of similar size does not
+  /// allocate), the append calls add pieces in time order, endPieces closes it.
+  void beginPieces(int dof, const Eigen::Ref<const VecX>& q_start);
+  /// Constant acceleration from (q0, v0) to (q1, v1) in dur > 0 s; consistent knots
+  /// (q1 − q0 = (v0 + v1) dur / 2) are evaluated from the nearer end, so both ends are exact.
+  void appendQuadraticPiece(double dur, const Eigen::Ref<const VecX>& q0, const Eigen::Ref<const VecX>& v0,
+                            const Eigen::Ref<const VecX>& q1, const Eigen::Ref<const VecX>& v1);
+  /// A corner blend followed at constant path acceleration: the path is the quadratic Bézier
+  /// q(σ) = P + ℓ (σ² d_out − (1 − σ)² d_in), σ = s/(2ℓ) ∈ [0, 1] (tangent to the lines of unit
+  /// directions d_in and d_out at its ends, q'(s) = (1 − σ) d_in + σ d_out, q'' = (d_out −
+  /// d_in)/(2ℓ)), and the path parameter goes from s0 at speed sd0 to s1 at speed sd1 in dur s.
+  void appendBlendPiece(double dur, const Eigen::Ref<const VecX>& P, const Eigen::Ref<const VecX>& d_in,
+                        const Eigen::Ref<const VecX>& d_out, double ell, double s0, double sd0, double s1, double sd1);
+  /// waypoint_times: the time at (or, at a blend, nearest to) each waypoint; deviation: the
+  /// per-joint offset from each waypoint there (one column per waypoint).
+  void endPieces(const Eigen::Ref<const VecX>& q_end, const std::vector<double>& waypoint_times,
+                 const MatX& deviation);
 
  private:
   friend Trajectory parameterize(const TimingRequest& request);
@@ -105,7 +114,12 @@ class Trajectory {
   struct Piece {
     double t0 = 0.0, dur = 0.0;  // unscaled start and duration
     bool quadratic = false;      // false: JointProfile per joint; true: constant acceleration
-    std::size_t offset = 0;      // into profiles_ or quads_, n_ entries
+    bool blend = false;          // a Bézier corner blend (appendBlendPiece), offset into blends_
+    std::size_t offset = 0;      // into profiles_, quads_ or blends_, n_ entries
+    double ell = 0.0, s0 = 0.0, sd0 = 0.0, s1 = 0.0, sd1 = 0.0;  // blend only
+  };
+  struct BlendJoint {
+    double P = 0.0, d_in = 0.0, d_out = 0.0;
   };
   // q(τ) = q0 + v0 τ + ½ a τ² for τ <= dur/2, q1 − v1 (dur − τ) + ½ a (dur − τ)² after, so
   // both ends are exact.
@@ -125,6 +139,7 @@ class Trajectory {
   std::vector<double> starts_;  // pieces_[k].t0, for the binary search
   std::vector<JointProfile> profiles_;
   std::vector<Quad> quads_;
+  std::vector<BlendJoint> blends_;
   std::vector<double> waypoint_times_;
   std::vector<VecX> deviation_;
 };
