@@ -5,7 +5,10 @@
 //          blended motion collides), verified, retimed when it fails;
 //   p2p    trapezoid point to point (stopping at every waypoint, the path TOPP-RA times),
 //          verified, retimed when it fails;
-//   topp   TOPP-RA, verified (collision included), retimed only if it failed.
+//   topp   TOPP-RA on the polyline (at rest at its corners), verified, retimed only if it failed;
+//   toppb  TOPP-RA with corner blends (blend_deviation 0.1 rad; the polyline when the blended
+//          motion collides, as plan-and-verify --time-law topp does), verified, retimed only if
+//          it failed.
 // Every final trajectory is verified in full by coplan's verifier (limits, torques with the
 // payload, certified collision check). Output: one TSV row per problem and payload on stdout,
 // the median ratios on stderr.
@@ -121,8 +124,10 @@ int main(int argc, char** argv) {
     }
   }
 
-  std::printf("problem\tpayload_kg\twaypoints\tblend_s\tblend_mode\tp2p_s\tp2p_mode\ttopp_s\ttopp_mode\ttopp_ms\tall_verified\n");
-  std::vector<std::vector<double>> r_blend(payloads.size()), r_p2p(payloads.size());
+  std::printf("problem\tpayload_kg\twaypoints\tblend_s\tblend_mode\tp2p_s\tp2p_mode\ttopp_s\ttopp_mode\ttopp_ms"
+              "\ttoppb_s\ttoppb_mode\tall_verified\n");
+  std::vector<std::vector<double>> r_blend(payloads.size()), r_p2p(payloads.size()), rb_blend(payloads.size()),
+      rb_p2p(payloads.size());
   int unverified = 0;
   for (const Problem& p : problems) {
     if (p.scene.cooperative()) {
@@ -180,22 +185,44 @@ int main(int argc, char** argv) {
       } else {
         tt.mode = "topp-infeasible";
       }
-      const bool all = tb.verified && tp.verified && tt.verified;
+      Timed tbl;
+      {
+        ToppOptions ob;
+        ob.blend_deviation = 0.1;
+        ToppSolver sb(robots, req.g_world, ob);
+        const ToppResult& rb = sb.solve(W);
+        if (rb.status != ToppStatus::Ok) {
+          tbl.mode = "topp-infeasible";
+        } else {
+          const VerificationReport rep = verify(model, &dyn, rb.trajectory, req.verify);
+          if (rep.count(Verdict::Collision) > 0) {
+            tbl = tt;
+            tbl.mode = "topp(blend collides)";
+          } else {
+            tbl = finish(model, dyn, rb.trajectory, req.verify, "topp-blend");
+          }
+        }
+      }
+      const bool all = tb.verified && tp.verified && tt.verified && tbl.verified;
       unverified += !all;
-      std::printf("%s\t%g\t%zu\t%.4f\t%s\t%.4f\t%s\t%.4f\t%s\t%.3f\t%s\n", p.name.c_str(), payloads[pi], W.size(),
-                  tb.duration, tb.mode.c_str(), tp.duration, tp.mode.c_str(), tt.duration, tt.mode.c_str(), ms,
-                  all ? "yes" : "no");
+      std::printf("%s\t%g\t%zu\t%.4f\t%s\t%.4f\t%s\t%.4f\t%s\t%.3f\t%.4f\t%s\t%s\n", p.name.c_str(), payloads[pi],
+                  W.size(), tb.duration, tb.mode.c_str(), tp.duration, tp.mode.c_str(), tt.duration, tt.mode.c_str(), ms,
+                  tbl.duration, tbl.mode.c_str(), all ? "yes" : "no");
       std::fflush(stdout);
       if (all) {
         r_blend[pi].push_back(tt.duration / tb.duration);
         r_p2p[pi].push_back(tt.duration / tp.duration);
+        rb_blend[pi].push_back(tbl.duration / tb.duration);
+        rb_p2p[pi].push_back(tbl.duration / tp.duration);
       }
     }
   }
   for (std::size_t pi = 0; pi < payloads.size(); ++pi)
     std::cerr << "payload " << payloads[pi] << " kg: " << r_blend[pi].size()
               << " problems, median duration ratio topp / (trapezoid blend + retiming) = " << median(r_blend[pi])
-              << ", topp / (trapezoid point-to-point + retiming) = " << median(r_p2p[pi]) << "\n";
+              << ", topp / (trapezoid point-to-point + retiming) = " << median(r_p2p[pi])
+              << "; blended topp / (trapezoid blend + retiming) = " << median(rb_blend[pi])
+              << ", blended topp / (trapezoid point-to-point + retiming) = " << median(rb_p2p[pi]) << "\n";
   std::cerr << "rows not verified in all three: " << unverified << "\n";
   return 0;
 }
