@@ -9,12 +9,18 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <fstream>
 #include <random>
 #include <string>
 #include <vector>
 
 #include "coplan/dynamics/newton_euler.hpp"
+#include "coplan/geometry/moveit_import.hpp"
 #include "coplan/geometry/robot_io.hpp"
+#include "coplan/geometry/scene.hpp"
+#include "coplan/planner/pipeline.hpp"
+#include "coplan/planner/scene_request.hpp"
 #include "coplan/planner/topp.hpp"
 #include "coplan/planner/trajectory.hpp"
 #include "coplan/planner/verification.hpp"
@@ -435,6 +441,7 @@ TEST(Topp, VerifierPassesRandomPaths) {
       EXPECT_EQ(rep.velocity_jumps, 0);
     }
   }
+  std::printf("[topp] verifier: %d of %d polyline TOPP-RA trajectories verified\n", verified, total);
   EXPECT_GE(total, 80);
   EXPECT_EQ(verified, total);
 }
@@ -507,6 +514,63 @@ TEST(Topp, BlendedRandomPathsWithinLimits) {
               cases, worst_v, worst_a, worst_tau, worst_dev, ratio_sum / cases, verified, checked);
   EXPECT_GE(cases, 1500);
   EXPECT_EQ(verified, checked);
+}
+
+// The pipeline with --time-law topp: planar 2R around a plate (as tests/test_verification.cpp).
+// Blended, verified, never slower than the point-to-point trapezoid on the same path.
+TEST(ToppPipeline, PlansTimesAndVerifies) {
+  const RobotModel robot = loadRobot("planar2");
+  const CollisionModel model(test::rodScene(robot, {test::box("plate", -0.015, 0.015, 0.56, 0.9)}), "plate scene");
+  for (std::uint32_t seed = 1; seed <= 6; ++seed) {
+    PlanRequest req;
+    req.planning.start = vec({0.4, 0.3});
+    req.planning.goal = vec({2.4, 1.6});
+    req.planning.seed = seed;
+    req.planning.time_limit = 5.0;
+    req.topp = true;
+    req.path = PathMode::Blend;
+    const PlanAndVerifyResult r = planAndVerify(model, req);
+    ASSERT_EQ(r.status, PipelineStatus::Verified) << r.message;
+    EXPECT_EQ(r.time_law_used, "topp");
+    EXPECT_EQ(r.retime_status, RetimeStatus::NotNeeded);
+    EXPECT_LT((r.trajectory.position(r.trajectory.duration()) - req.planning.goal).norm(), 1e-9);
+    PlanRequest trap = req;
+    trap.topp = false;
+    trap.path = PathMode::PointToPoint;
+    const PlanAndVerifyResult t = planAndVerify(model, trap);
+    ASSERT_EQ(t.status, PipelineStatus::Verified) << t.message;
+    ASSERT_EQ(t.plan.waypoints, r.plan.waypoints);  // same seed, same path
+    EXPECT_LE(r.trajectory.duration(), t.trajectory.duration() * (1.0 + 1e-9)) << seed;
+  }
+  // MotionBenchMaker bookshelf_small 1 (shared folder): the 0.1 rad blends of its planned path
+  // (seed 1) cut into the shelf (benchmarks/topp_comparison_results.tsv); the verifier's
+  // collision check sees it and the polyline is timed.
+  {
+    const char* env = std::getenv("COPLAN_SHARED");
+    const std::string shared = env ? env : std::string(COPLAN_SOURCE_DIR) + "/../shared";
+    const std::string dir = shared + "/benchmarks/motionbenchmaker/panda/bookshelf_small_panda/";
+    std::ifstream probe(dir + "scene0001.yaml");
+    if (probe) {
+      const Scene sc = importMoveItScene(dir + "scene0001.yaml", dir + "request0001.yaml", "panda");
+      const CollisionModel shelf(sc.collision, sc.source);
+      PlanRequest req = planRequestFromScene(sc, shelf);
+      req.planning.time_limit = 2.0;
+      req.topp = true;
+      req.path = PathMode::Blend;
+      const PlanAndVerifyResult w = planAndVerify(shelf, req);
+      ASSERT_EQ(w.status, PipelineStatus::Verified) << w.message;
+      EXPECT_EQ(w.time_law_used, "topp");
+      if (w.plan.waypoints.size() > 2) {
+        EXPECT_EQ(w.path_mode_used, PathMode::PointToPoint);
+        EXPECT_NE(w.path_mode_reason.find("blended TOPP-RA trajectory collides"), std::string::npos) << w.path_mode_reason;
+      }
+      std::printf("[topp] bookshelf_small 1: %zu waypoints, %s, %.4f s; %s\n", w.plan.waypoints.size(),
+                  toString(w.path_mode_used), w.trajectory.duration(), w.path_mode_reason.c_str());
+    }
+  }
+  PlanRequest bad;
+  bad.velocity_scaling = 0.0;
+  EXPECT_THROW(planAndVerify(model, bad), std::invalid_argument);
 }
 
 TEST(Topp, BadInputIsRejected) {

@@ -815,6 +815,51 @@ TEST_F(Cli, PlanAndVerifyPlot) {
   }
 }
 
+
+// ---- --time-law topp, --velocity-scaling, --acceleration-scaling (issue 13) ----
+TEST_F(Cli, PlanAndVerifyToppLaw) {
+  const fs::path out = path("out"), ref = path("ref");
+  const std::string scene = (kSource / "scenes/planar2_thesis.yaml").string();
+  const Outcome r = run({"plan-and-verify", scene, "--time-law", "topp", "--out", out.string()});
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("time law: topp"), std::string::npos) << r.out;
+  const json rep = json::parse(readFile(out / "report.json"));
+  EXPECT_EQ(rep["time_law"], "topp");
+  EXPECT_EQ(rep["time_law_used"], "topp");
+  EXPECT_TRUE(rep["time_law_note"].is_null());
+  EXPECT_EQ(rep["verdict"], "verified");
+  EXPECT_EQ(rep["retime_status"], "not-needed");
+  // The scene's own law on the same path (same seed) is never faster (docs/time-laws.md §8).
+  const Outcome d = run({"plan-and-verify", scene, "--out", ref.string()});
+  ASSERT_EQ(d.code, 0) << d.out << d.err;
+  const json drep = json::parse(readFile(ref / "report.json"));
+  EXPECT_LE(rep["duration"].get<double>(), drep["duration"].get<double>() * (1.0 + 1e-9));
+}
+
+TEST_F(Cli, PlanAndVerifyScalingFactors) {
+  const std::string scene = (kSource / "scenes/planar2_thesis.yaml").string();
+  for (const char* bad : {"0", "1.5", "-0.2", "nan"}) {
+    const Outcome r = run({"plan-and-verify", scene, "--velocity-scaling", bad, "--out", path("bad").string()});
+    EXPECT_EQ(r.code, 2) << bad << r.err;
+    EXPECT_NE(r.err.find("--velocity-scaling"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(path("bad")));
+  }
+  const Outcome a = run({"plan-and-verify", scene, "--acceleration-scaling", "0", "--out", path("bad").string()});
+  EXPECT_EQ(a.code, 2) << a.err;
+  // Half the speed and a quarter of the acceleration: every rest-to-rest trapezoid or actuator
+  // segment takes exactly twice as long (T = v/a + D/v, or 2 sqrt(c D)), same path, same seed.
+  const fs::path one = path("one"), half = path("half");
+  ASSERT_EQ(run({"plan-and-verify", scene, "--path", "point-to-point", "--out", one.string()}).code, 0);
+  const Outcome h = run({"plan-and-verify", scene, "--path", "point-to-point", "--velocity-scaling", "0.5",
+                         "--acceleration-scaling", "0.25", "--out", half.string()});
+  ASSERT_EQ(h.code, 0) << h.out << h.err;
+  const json r1 = json::parse(readFile(one / "report.json")), r2 = json::parse(readFile(half / "report.json"));
+  EXPECT_EQ(r2["velocity_scaling"], 0.5);
+  EXPECT_EQ(r2["acceleration_scaling"], 0.25);
+  EXPECT_NEAR(r2["duration"].get<double>(), 2.0 * r1["duration"].get<double>(), 1e-9 * r1["duration"].get<double>());
+  EXPECT_LE(r2["verification"]["peak_velocity_ratio"].get<double>(), 0.5 + 1e-9);
+}
+
 }  // namespace
 
 // `coplan planners` lists exactly the library's planner registry, with its parameter names.
