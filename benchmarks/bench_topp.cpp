@@ -1,7 +1,7 @@
 // TOPP-RA (planner/topp.hpp) cost: a 10-waypoint path of the bundled Panda (7 axes) with a 3 kg
 // payload, velocity, acceleration and Newton-Euler torque constraints, at the default grid
 // (about 100 intervals plus the switching points) and at finer ones; without torques for
-// comparison. The solver is reused between iterations, as a planner loop would.
+// comparison; with 0.1 rad corner blends (blend_mrad = 100). The solver is reused between iterations, as a planner loop would.
 //
 //   bench_topp [--benchmark_filter=...] [--benchmark_repetitions=N] ...
 
@@ -41,6 +41,7 @@ void BM_ToppPanda(benchmark::State& state) {
   ToppOptions opt;
   opt.grid_intervals = static_cast<int>(state.range(0));
   opt.torque = state.range(1) != 0;
+  opt.blend_deviation = 1e-3 * static_cast<double>(state.range(2));
   ToppSolver solver({robot}, dynamics::standardGravity(), opt);
   const std::vector<VecX> W = waypoints(robot, 10);
   double duration = 0.0;
@@ -55,11 +56,12 @@ void BM_ToppPanda(benchmark::State& state) {
   state.counters["duration_s"] = duration;
 }
 BENCHMARK(BM_ToppPanda)
-    ->ArgNames({"intervals", "torque"})
-    ->Args({100, 1})
-    ->Args({100, 0})
-    ->Args({400, 1})
-    ->Args({1000, 1})
+    ->ArgNames({"intervals", "torque", "blend_mrad"})
+    ->Args({100, 1, 0})
+    ->Args({100, 0, 0})
+    ->Args({400, 1, 0})
+    ->Args({1000, 1, 0})
+    ->Args({100, 1, 100})
     ->Unit(benchmark::kMicrosecond);
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -25,6 +26,69 @@
 #include "coplan/planner/trajectory.hpp"
 #include "coplan/planner/verification.hpp"
 #include "planar_scenes.hpp"
+
+// ---- allocation counter -------------------------------------------------------------------
+// glibc's malloc family is interposed so that every heap allocation (operator new and Eigen's
+// aligned_malloc both end in malloc) is counted, but only while g_count_allocations is set.
+// AddressSanitizer owns malloc itself (interposing it crashes during test discovery), so under
+// ASan the counter is compiled out and the allocation test reports a skip (the same counter as tests/test_newton_euler.cpp).
+#if defined(__SANITIZE_ADDRESS__)
+#define COPLAN_COUNT_ALLOCATIONS 0
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define COPLAN_COUNT_ALLOCATIONS 0
+#endif
+#endif
+#ifndef COPLAN_COUNT_ALLOCATIONS
+#define COPLAN_COUNT_ALLOCATIONS 1
+#endif
+#if COPLAN_COUNT_ALLOCATIONS
+extern "C" {
+void* __libc_malloc(std::size_t);
+void* __libc_calloc(std::size_t, std::size_t);
+void* __libc_realloc(void*, std::size_t);
+void* __libc_memalign(std::size_t, std::size_t);
+}
+namespace {
+std::atomic<bool> g_count_allocations{false};
+std::atomic<long> g_allocations{0};
+inline void noteAllocation() {
+  if (g_count_allocations.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
+}
+}  // namespace
+extern "C" {
+void* malloc(std::size_t n) {
+  noteAllocation();
+  return __libc_malloc(n);
+}
+void* calloc(std::size_t n, std::size_t s) {
+  noteAllocation();
+  return __libc_calloc(n, s);
+}
+void* realloc(void* p, std::size_t n) {
+  noteAllocation();
+  return __libc_realloc(p, n);
+}
+void* memalign(std::size_t a, std::size_t n) {
+  noteAllocation();
+  return __libc_memalign(a, n);
+}
+void* aligned_alloc(std::size_t a, std::size_t n) {
+  noteAllocation();
+  return __libc_memalign(a, n);
+}
+int posix_memalign(void** p, std::size_t a, std::size_t n) {
+  noteAllocation();
+  *p = __libc_memalign(a, n);
+  return *p ? 0 : 12;  // ENOMEM
+}
+}
+#else
+namespace {
+std::atomic<bool> g_count_allocations{false};
+std::atomic<long> g_allocations{0};
+}  // namespace
+#endif
 
 namespace coplan::planner {
 namespace {
@@ -571,6 +635,46 @@ TEST(ToppPipeline, PlansTimesAndVerifies) {
   PlanRequest bad;
   bad.velocity_scaling = 0.0;
   EXPECT_THROW(planAndVerify(model, bad), std::invalid_argument);
+}
+
+// The solver reuses its buffers and the trajectory's storage: solving a path again, or
+// another path no larger, allocates nothing (polyline and blended).
+TEST(Topp, RepeatedSolvesAllocateNothing) {
+  if (!COPLAN_COUNT_ALLOCATIONS) GTEST_SKIP() << "allocation counting needs malloc interposition, which AddressSanitizer forbids";
+  const RobotModel robot = dynamics::withPayload(loadRobot("panda"), 3.0, Vec3(0, 0, 0.05), Mat3::Identity() * 1e-3);
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> U(0.1, 0.9);
+  auto path = [&] {
+    std::vector<VecX> W;
+    for (int k = 0; k < 10; ++k) {
+      VecX q(7);
+      for (int j = 0; j < 7; ++j) {
+        const JointLimits& l = robot.joints[static_cast<std::size_t>(j)].limits;
+        q[j] = l.q_min + (l.q_max - l.q_min) * U(rng);
+      }
+      W.push_back(q);
+    }
+    return W;
+  };
+  const std::vector<VecX> W1 = path(), W2 = path();
+  for (double blend : {0.0, 0.1}) {
+    ToppOptions opt;
+    opt.blend_deviation = blend;
+    ToppSolver solver({robot}, dynamics::standardGravity(), opt);
+    // Warm up on both so that every buffer has reached its size.
+    for (int k = 0; k < 2; ++k) {
+      ASSERT_EQ(solver.solve(W1).status, ToppStatus::Ok);
+      ASSERT_EQ(solver.solve(W2).status, ToppStatus::Ok);
+    }
+    g_allocations = 0;
+    g_count_allocations = true;
+    const double T1 = solver.solve(W1).trajectory.duration();
+    const double T2 = solver.solve(W2).trajectory.duration();
+    g_count_allocations = false;
+    EXPECT_EQ(g_allocations.load(), 0) << "blend " << blend;
+    EXPECT_GT(T1, 0.0);
+    EXPECT_GT(T2, 0.0);
+  }
 }
 
 TEST(Topp, BadInputIsRejected) {

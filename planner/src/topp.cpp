@@ -82,6 +82,12 @@ struct Stage {
   }
 };
 
+// Matrices used column by column: grown (never shrunk), so that solving again a path no larger
+// than an earlier one allocates nothing. Only the first `cols` columns are meaningful.
+void reserveCols(MatX& m, Eigen::Index rows, Eigen::Index cols) {
+  if (m.rows() != rows || m.cols() < cols) m.resize(rows, std::max<Eigen::Index>(cols, m.rows() == rows ? 2 * m.cols() : 0));
+}
+
 std::string num(double v) {
   std::ostringstream s;
   s.precision(6);
@@ -267,7 +273,7 @@ void ToppSolver::Impl::solve(const std::vector<VecX>& W, double blend_deviation)
     if (!W[w].allFinite()) throw std::invalid_argument("TOPP-RA: waypoint " + std::to_string(w) + " is not finite");
   }
   // Distinct consecutive points.
-  P.resize(n, static_cast<Eigen::Index>(W.size()));
+  reserveCols(P, n, static_cast<Eigen::Index>(W.size()));
   wp_point.resize(W.size());
   int npts = 0;
   for (std::size_t w = 0; w < W.size(); ++w) {
@@ -276,7 +282,7 @@ void ToppSolver::Impl::solve(const std::vector<VecX>& W, double blend_deviation)
   }
   const int nseg = npts - 1;
   seg_len.resize(static_cast<std::size_t>(std::max(0, nseg)));
-  D.resize(n, std::max(0, nseg));
+  reserveCols(D, n, std::max(0, nseg));
   double L = 0.0;
   for (int k = 0; k < nseg; ++k) {
     D.col(k) = P.col(k + 1) - P.col(k);
@@ -360,8 +366,8 @@ void ToppSolver::Impl::solve(const std::vector<VecX>& W, double blend_deviation)
   const auto uM = static_cast<std::size_t>(M);
 
   // Path values at the grid points and both ends of every interval.
-  Q.resize(n, M + 1);
-  D1l.resize(n, M), D2l.resize(n, M), D1r.resize(n, M), D2r.resize(n, M);
+  reserveCols(Q, n, M + 1);
+  for (MatX* m : {&D1l, &D2l, &D1r, &D2r}) reserveCols(*m, n, M);
   xv.assign(uM, 0.0);
   ua.assign(uM, 0.0);
   ud.assign(uM, 0.0);
@@ -392,7 +398,7 @@ void ToppSolver::Impl::solve(const std::vector<VecX>& W, double blend_deviation)
 
   // Torque coefficients at both ends of every interval (shared inside a piece).
   if (opt.torque && M > 0) {
-    Al.resize(n, M), Bl.resize(n, M), Cl.resize(n, M), Ar.resize(n, M), Br.resize(n, M), Cr.resize(n, M);
+    for (MatX* m : {&Al, &Bl, &Cl, &Ar, &Br, &Cr}) reserveCols(*m, n, M);
     for (int i = 0; i < M; ++i) {
       const auto ui = static_cast<std::size_t>(i);
       if (i > 0 && ipiece[ui - 1] == ipiece[ui]) {
@@ -476,14 +482,14 @@ void ToppSolver::Impl::solve(const std::vector<VecX>& W, double blend_deviation)
     }
   }
   wp_times.resize(W.size());
-  dev.resize(n, static_cast<Eigen::Index>(W.size()));
+  reserveCols(dev, n, static_cast<Eigen::Index>(W.size()));
   for (std::size_t w = 0; w < W.size(); ++w) {
     const int k = wp_point[w];
     const int knot = point_knot[static_cast<std::size_t>(k)];
     wp_times[w] = knot_t[static_cast<std::size_t>(knot)];
     dev.col(static_cast<Eigen::Index>(w)) = Q.col(knot) - P.col(k);
   }
-  traj.endPieces(P.col(npts - 1), wp_times, dev);
+  traj.endPieces(P.col(npts - 1), wp_times, dev.leftCols(static_cast<Eigen::Index>(W.size())));
 }
 
 ToppSolver::ToppSolver(std::vector<RobotModel> robots, const Vec3& g_world, const ToppOptions& options)

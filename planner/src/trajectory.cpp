@@ -439,7 +439,7 @@ void Trajectory::appendBlendPiece(double dur, const Eigen::Ref<const VecX>& P, c
 }
 
 void Trajectory::endPieces(const Eigen::Ref<const VecX>& q_end, const std::vector<double>& waypoint_times,
-                           const MatX& deviation) {
+                           const Eigen::Ref<const MatX>& deviation) {
   if (q_end.size() != n_ || deviation.rows() != n_ ||
       deviation.cols() != static_cast<Eigen::Index>(waypoint_times.size()))
     throw std::invalid_argument("Trajectory::endPieces: inconsistent sizes");

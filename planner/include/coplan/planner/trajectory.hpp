@@ -106,7 +106,7 @@ class Trajectory {
   /// waypoint_times: the time at (or, at a blend, nearest to) each waypoint; deviation: the
   /// per-joint offset from each waypoint there (one column per waypoint).
   void endPieces(const Eigen::Ref<const VecX>& q_end, const std::vector<double>& waypoint_times,
-                 const MatX& deviation);
+                 const Eigen::Ref<const MatX>& deviation);
 
  private:
   friend Trajectory parameterize(const TimingRequest& request);
