@@ -677,6 +677,57 @@ TEST(Topp, RepeatedSolvesAllocateNothing) {
   }
 }
 
+// Two robots in one scene: the stacked joints of both are timed together (one path parameter),
+// each robot's torques from its own Newton-Euler model; coplan's verifier checks both.
+TEST(Topp, TwoRobotsStacked) {
+  CollisionScene sc;
+  for (const char* name : {"left", "right"}) {
+    RobotInstance r;
+    r.name = name;
+    r.model = loadRobot(std::string(name) == "left" ? "planar2" : "puma560");
+    r.geometry = rodGeometry(r.model);
+    r.model.T_world_base = makePose(Mat3::Identity(), Vec3(std::string(name) == "left" ? 0.0 : 3.0, 0.0, 0.0));
+    sc.robots.push_back(r);
+  }
+  const CollisionModel model(sc, "two robots");
+  std::vector<std::optional<Payload>> pl{std::nullopt, Payload{2.0, Vec3(0, 0, 0.05), Mat3::Identity() * 1e-3}};
+  NewtonEulerDynamics dyn(model, pl);
+  std::mt19937_64 rng(21);
+  std::uniform_real_distribution<double> U(0.1, 0.9);
+  int verified = 0;
+  for (int c = 0; c < 20; ++c) {
+    std::vector<VecX> W;
+    for (int k = 0; k < 2 + c % 6; ++k) {
+      VecX q(model.dof());
+      int j = 0;
+      for (int i = 0; i < model.robotCount(); ++i)
+        for (const Joint& joint : model.robot(i).joints) q[j++] = joint.limits.q_min + (joint.limits.q_max - joint.limits.q_min) * U(rng);
+      W.push_back(q);
+    }
+    ToppOptions opt;
+    opt.blend_deviation = c % 2 ? 0.1 : 0.0;
+    const ToppResult r = parameterizeTopp({dyn.robot(0), dyn.robot(1)}, W, dynamics::standardGravity(), opt);
+    ASSERT_EQ(r.status, ToppStatus::Ok) << r.message;
+    VerifyOptions vo;
+    vo.check_collision = false;
+    vo.keep_samples = false;
+    const VerificationReport rep = verify(model, &dyn, r.trajectory, vo);
+    EXPECT_TRUE(rep.verified()) << c << ": " << toString(rep.verdict) << " "
+                                << (rep.first_violation ? rep.first_violation->name : "");
+    verified += rep.verified();
+    // Each robot alone is at least as fast (the other one's limits only slow it), up to the
+    // grid's discretisation (the grids differ): 0.1 %.
+    std::vector<VecX> Wl;
+    for (const VecX& q : W) Wl.push_back(q.head(2));
+    const ToppResult left = parameterizeTopp({dyn.robot(0)}, Wl, dynamics::standardGravity(), opt);
+    ASSERT_EQ(left.status, ToppStatus::Ok);
+    if (opt.blend_deviation == 0.0) {
+      EXPECT_LE(left.trajectory.duration(), r.trajectory.duration() * (1.0 + 1e-3)) << c;
+    }
+  }
+  EXPECT_EQ(verified, 20);
+}
+
 TEST(Topp, BadInputIsRejected) {
   const RobotModel robot = loadRobot("planar2");
   ToppOptions opt;
