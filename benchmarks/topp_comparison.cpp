@@ -1,5 +1,5 @@
 // Duration of the TOPP-RA law against the trapezoid law + uniform retiming on planned paths,
-// with a payload at the tool (docs/time-laws.md §TOPP-RA, README). Each problem is planned
+// with a payload at the tool (docs/time-laws.md §8, README). Each problem is planned
 // once; the same path is then timed by
 //   blend  the pipeline's default: trapezoid with parabolic blends (point to point when the
 //          blended motion collides), verified, retimed when it fails;

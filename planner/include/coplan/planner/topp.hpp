@@ -1,15 +1,19 @@
 #pragma once
 // Time-optimal path parameterisation by reachability analysis (TOPP-RA): H. Pham and Q.-C.
 // Pham, "A New Approach to Time-Optimal Path Parameterization Based on Reachability Analysis",
-// IEEE Transactions on Robotics 34(3):645-659, 2018. docs/time-laws.md §TOPP-RA states the
+// IEEE Transactions on Robotics 34(3):645-659, 2018. docs/time-laws.md §8 states the
 // path, the constraints, the discretisation and what is guaranteed between grid points.
 //
-// The path timed is the planned polyline itself (the joint-space straight segments the planner
-// certified collision-free), parameterised by joint-space arc length s. The path velocity ṡ is
-// 0 at every waypoint where the direction changes (the joint velocity would jump otherwise) and
-// at both ends. Along a segment of unit direction d: q̇ = d ṡ, q̈ = d s̈, and the joint torques
-// Γ = a(s) s̈ + b(s) ṡ² + c(s) with a = A(q) d (rotor inertia included), b = C(q, d) d,
-// c = Q(q), each from one Newton-Euler pass (dynamics::rnea) of the robot with its payload.
+// The path timed is the planned polyline (the joint-space straight segments the planner
+// certified collision-free), parameterised by joint-space arc length s, or, with
+// ToppOptions::blend_deviation > 0, that polyline with a quadratic Bézier blend at each interior
+// waypoint (C¹; it leaves the certified segments, so it must be checked again: the pipeline's
+// verification does, and falls back to the polyline when it collides). On the polyline the
+// path speed ṡ is 0 at every interior waypoint (the joint velocity would jump otherwise) and at
+// both ends; on the blended path only at both ends. With q̇ = q' ṡ, q̈ = q' s̈ + q'' ṡ², the
+// joint torques are Γ = a(s) s̈ + b(s) ṡ² + c(s) with a = A(q) q' (rotor inertia included),
+// b = A(q) q'' + C(q, q') q', c = Q(q), each from one Newton-Euler pass (dynamics::rnea) of the
+// robot with its payload; friction is bounded separately (docs/time-laws.md §8).
 
 #include <memory>
 #include <string>
@@ -27,7 +31,7 @@ struct ToppOptions {
   /// Bound the joint torques (|Γ_j| <= torque_margin × effort_max at every grid point).
   bool torque = true;
   /// Fraction of effort_max used at the grid points, in (0, 1]: the torque between two grid
-  /// points is not constrained, the margin absorbs its excursion (docs/time-laws.md §TOPP-RA).
+  /// points is not constrained, the margin absorbs its excursion (docs/time-laws.md §8).
   double torque_margin = 0.99;
   /// Grid: about this many intervals over the whole path, spread by segment length, at least
   /// min_segment_intervals per segment, plus the kinematic switching points of each segment.
@@ -54,11 +58,12 @@ const char* toString(ToppStatus s);
 struct ToppResult {
   ToppStatus status = ToppStatus::Ok;
   std::string message;  ///< why Infeasible ("" when Ok)
-  /// Piecewise constant acceleration between grid points (one piece per interval), velocity
-  /// continuous, at rest at every corner and at both ends; waypointTime(k) is when it is at
-  /// waypoint k.
+  /// Constant path acceleration s̈ between grid points (one piece per interval), velocity
+  /// continuous, at rest at both ends and, on the polyline, at every corner; waypointTime(k) is
+  /// when it is at (blended: nearest to, viaDeviation(k) away from) waypoint k.
   Trajectory trajectory;
-  /// The grid (arc length, from 0) and the path speed ṡ at each grid point.
+  /// The grid (path parameter from 0: arc length on straight pieces, 2ℓσ on a blend) and the
+  /// path speed ṡ at each grid point.
   std::vector<double> s, sd;
   /// Controllable set upper bound sqrt(K_i^max) at each grid point (the backward pass).
   std::vector<double> sd_max;
