@@ -2,6 +2,9 @@
 // against the exact geometry, the world's cascade against plain FCL, motion checks.
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
@@ -276,6 +279,28 @@ TEST(MeshLoading, EveryFormatLoads) {
   hi = -Vec3::Constant(1e9);
   for (const Vec3& v : scaled->vertices) hi = hi.cwiseMax(v);
   EXPECT_TRUE(hi.isApprox(Vec3(0.05e-3, 0.1e-3, 0.15e-3), 1e-6));
+}
+
+// loadMesh's process cache: the same file loads once (the same mesh object comes back), and a
+// file rewritten at the same size with its modification time put back (cp -p, tar) is read
+// again: the key includes the content.
+TEST(MeshLoading, CacheReusesMeshesAndSeesRewrittenFiles) {
+  const std::string path = ::testing::TempDir() + "coplan_cache_triangle.obj";
+  auto write = [&](const char* x) {
+    std::ofstream(path) << "v 0 0 0\nv " << x << " 0 0\nv 0 1 0\nf 1 2 3\n";
+  };
+  write("1");
+  const auto first = loadMesh(path);
+  EXPECT_EQ(loadMesh(path).get(), first.get());
+  const auto when = std::filesystem::last_write_time(path);
+  write("2");  // same size
+  std::filesystem::last_write_time(path, when);
+  const auto second = loadMesh(path);
+  ASSERT_EQ(second->vertices.size(), 3u);
+  double xmax = 0.0;
+  for (const Vec3& v : second->vertices) xmax = std::max(xmax, v.x());
+  EXPECT_EQ(xmax, 2.0);
+  std::filesystem::remove(path);
 }
 
 void expectMeshError(const std::string& file, const std::string& fragment, const MeshLoadOptions& opt = {}) {

@@ -370,8 +370,8 @@ struct CollisionWorkspace::Impl {
   std::vector<KinematicsWorkspace> kin;
   std::vector<Pose> T_world_element;
   std::vector<Vec3> centres;        ///< world centres of Impl::spheres (see sphereCentres)
-  std::vector<unsigned> centre_stamp;  ///< per element: pose_stamp its centres were computed at
-  unsigned pose_stamp = 0;             ///< counts updatePoses calls
+  std::vector<std::uint64_t> centre_stamp;  ///< per element: pose_stamp its centres were computed at
+  std::uint64_t pose_stamp = 0;             ///< counts updatePoses calls (64 bits: never wraps)
   std::vector<Vec3> bound_centres;  ///< world centres of element bounds
   fcl::CollisionRequestd creq;
   fcl::CollisionResultd cres;
@@ -423,7 +423,7 @@ void initWorkspace(const ModelImpl& m, WsImpl& w) {
   for (const auto& r : m.robots) w.kin.emplace_back(r.model);
   w.T_world_element.assign(m.elements.size(), Pose::Identity());
   w.centres.assign(m.spheres.size(), Vec3::Zero());
-  w.centre_stamp.assign(m.elements.size(), 0u);
+  w.centre_stamp.assign(m.elements.size(), 0);
   w.pose_stamp = 0;
   w.bound_centres.assign(m.elements.size(), Vec3::Zero());
   w.creq.num_max_contacts = 1;

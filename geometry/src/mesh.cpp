@@ -13,11 +13,13 @@
 #include <cstdint>
 #include <cstring>
 #include <fstream>
+#include <functional>
 #include <tuple>
 #include <mutex>
 #include <filesystem>
 #include <deque>
 #include <cstdlib>
+#include <iterator>
 #include <map>
 #include <sstream>
 #include <stdexcept>
@@ -213,19 +215,20 @@ namespace {
 std::shared_ptr<const TriangleMesh> loadMeshFromFile(const std::string& path, const MeshLoadOptions& options,
                                                      MeshInfo* info_out);
 
-// Meshes already loaded in this process, by path, file size and modification time (so an
-// edited file is read again) and options. Robot files name the same meshes again and again (a
+// Meshes already loaded in this process, by path, file size, modification time and content
+// hash (so an edited file is read again) and options. Robot files name the same meshes again and again (a
 // benchmark loads the robot once per problem), and assimp 5.2's OBJ importer spends ~50 ms on
 // even a 200-triangle file (it clears a 16 MB line buffer per file).
 struct MeshCacheKey {
   std::string path;
   std::uintmax_t size;
   std::filesystem::file_time_type mtime;
+  std::size_t content_hash;
   std::array<double, 4> scale_units;
   bool allow_non_manifold, require_closed;
   bool operator<(const MeshCacheKey& o) const {
-    return std::tie(path, size, mtime, scale_units, allow_non_manifold, require_closed) <
-           std::tie(o.path, o.size, o.mtime, o.scale_units, o.allow_non_manifold, o.require_closed);
+    return std::tie(path, size, mtime, content_hash, scale_units, allow_non_manifold, require_closed) <
+           std::tie(o.path, o.size, o.mtime, o.content_hash, o.scale_units, o.allow_non_manifold, o.require_closed);
   }
 };
 struct MeshCacheEntry {
@@ -242,7 +245,14 @@ std::shared_ptr<const TriangleMesh> loadMesh(const std::string& path, const Mesh
   const std::uintmax_t size = std::filesystem::file_size(path, ec_size);
   const auto mtime = std::filesystem::last_write_time(path, ec_time);
   if (ec_size || ec_time || std::filesystem::is_directory(path)) return loadMeshFromFile(path, options, info_out);
-  const MeshCacheKey key{path, size, mtime, {options.scale.x(), options.scale.y(), options.scale.z(), options.units},
+  // The content's hash too: a file rewritten within one modification-time tick, or replaced
+  // with its time kept (cp -p, tar), at the same size must not return the old mesh. Reading
+  // the bytes costs little next to parsing them.
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return loadMeshFromFile(path, options, info_out);
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const MeshCacheKey key{path, size, mtime, std::hash<std::string>{}(bytes),
+                         {options.scale.x(), options.scale.y(), options.scale.z(), options.units},
                          options.allow_non_manifold, options.require_closed};
   static std::mutex mutex;
   static std::map<MeshCacheKey, MeshCacheEntry> cache;
@@ -347,7 +357,7 @@ struct PartBuilder {
   std::vector<int> verts, tris;
   std::vector<Vec3> normals;
   std::vector<double> offsets, lo, hi;
-  std::vector<int> stamp;  // per mesh vertex: part id + 1 when in this part
+  std::vector<int>* stamp = nullptr;  // per mesh vertex: part id + 1 when in this part (shared)
   int id = 0;
 
   bool planeOf(int t, Vec3& n, double& c) const {
@@ -387,8 +397,8 @@ struct PartBuilder {
     const auto& T = mesh.triangles[static_cast<std::size_t>(t)];
     for (int j = 0; j < 3; ++j) {
       const int v = T[j];
-      if (stamp[static_cast<std::size_t>(v)] == id + 1) continue;
-      stamp[static_cast<std::size_t>(v)] = id + 1;
+      if ((*stamp)[static_cast<std::size_t>(v)] == id + 1) continue;
+      (*stamp)[static_cast<std::size_t>(v)] = id + 1;
       verts.push_back(v);
       for (std::size_t k = 0; k < normals.size(); ++k) {
         const double d = normals[k].dot(mesh.vertices[static_cast<std::size_t>(v)]) - offsets[k];
@@ -426,7 +436,8 @@ std::vector<TriangleMesh> nearConvexParts(const TriangleMesh& mesh, double toler
     for (int j = 0; j < 3; ++j) by_edge[edgeKey(T[j], T[(j + 1) % 3])].push_back(t);
   }
   std::vector<int> part_of(static_cast<std::size_t>(nt), -1);
-  PartBuilder b{mesh, tolerance, {}, {}, {}, {}, {}, {}, std::vector<int>(mesh.vertices.size(), 0), 0};
+  std::vector<int> stamp(mesh.vertices.size(), 0);
+  PartBuilder b{mesh, tolerance, {}, {}, {}, {}, {}, {}, &stamp, 0};
   std::vector<PartBuilder> grown;
   std::vector<int> queue, tried(static_cast<std::size_t>(nt), -1);
   for (int seed = 0; seed < nt; ++seed) {
@@ -485,6 +496,10 @@ std::vector<TriangleMesh> nearConvexParts(const TriangleMesh& mesh, double toler
     return true;
   };
   constexpr std::size_t kCandidates = 8;
+  // The merge compares every part with every other (to find its nearest): skipped beyond a
+  // budget (large scans or unwelded triangle soups), where the grown parts are kept as they are.
+  constexpr std::size_t kMergeBudget = 4000;
+  if (grown.size() > kMergeBudget) order.clear();
   std::vector<std::pair<double, int>> near;
   for (const int pi : order) {
     PartBuilder& P = grown[static_cast<std::size_t>(pi)];
