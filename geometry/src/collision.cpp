@@ -281,7 +281,10 @@ struct Element {
   std::string name;
   ElementKind kind = ElementKind::Obstacle;
   int robot = -1, body = -1;
-  std::vector<ShapeEntry> shapes;
+  std::vector<ShapeEntry> shapes;  ///< the certified check's and cascade's shapes (meshes as parts)
+  /// The shapes as given (a mesh whole, one BVH): CheckLevel::Exact and ::Broadphase query
+  /// these, so they stay plain FCL on the user's geometry.
+  std::vector<std::pair<GeometryPtr, Pose>> whole;
   int sphere_begin = 0, sphere_end = 0;  ///< range in Impl::spheres
   BoundingSphere bound;                  ///< element frame, encloses its spheres
   bool analytic = false;  ///< every shape a box, sphere, capsule or cylinder (exact sphere tests possible)
@@ -459,8 +462,8 @@ void initWorkspace(const ModelImpl& m, WsImpl& w) {
       for (int s = el.sphere_begin; s < el.sphere_end; ++s) w.centres[s] = el.T_world_fixed * m.spheres[s].center;
       w.bound_centres[e] = el.T_world_fixed * el.bound.center;
     }
-    for (std::size_t s = 0; s < el.shapes.size(); ++s) {
-      w.objects.push_back(std::make_unique<fcl::CollisionObjectd>(el.shapes[s].geom));
+    for (std::size_t s = 0; s < el.whole.size(); ++s) {
+      w.objects.push_back(std::make_unique<fcl::CollisionObjectd>(el.whole[s].first));
       w.object_element.push_back(e);
       w.object_shape.push_back(static_cast<int>(s));
     }
@@ -654,6 +657,28 @@ bool exactCollide(const ModelImpl& m, WsImpl& w, const PairEntry& p, double marg
   return false;
 }
 
+// CheckLevel::Exact: FCL on every pair of the elements' shapes as given (whole meshes), with no
+// bound in front: the plain reference the other levels are checked against.
+bool wholeCollide(const ModelImpl& m, WsImpl& w, const PairEntry& p, double margin, int& tests) {
+  const Element& A = m.elements[p.a];
+  const Element& B = m.elements[p.b];
+  for (const auto& [ga, Pa] : A.whole) {
+    const Pose Ta = w.T_world_element[p.a] * Pa;
+    for (const auto& [gb, Pb] : B.whole) {
+      const Pose Tb = w.T_world_element[p.b] * Pb;
+      ++tests;
+      w.cres.clear();
+      if (fcl::collide(ga.get(), Ta, gb.get(), Tb, w.creq, w.cres) > 0) return true;
+      if (margin > 0.0) {
+        w.dres.clear();
+        fcl::distance(ga.get(), Ta, gb.get(), Tb, w.dreq, w.dres);
+        if (w.dres.min_distance < margin) return true;
+      }
+    }
+  }
+  return false;
+}
+
 // Exact distance between two non-colliding elements, skipping shape pairs whose bounds are
 // farther apart than `best`. Updates best and the closest pair and points.
 void exactDistance(const ModelImpl& m, WsImpl& w, int pair, double& best, CollisionResult& res) {
@@ -718,7 +743,7 @@ void broadphaseCollide(const ModelImpl& m, WsImpl& w, const CollisionRequest& re
   for (std::size_t i = 0; i < w.objects.size(); ++i) {
     const int e = w.object_element[i];
     if (w.manager_ready && !m.elements[e].moving()) continue;
-    w.objects[i]->setTransform(w.T_world_element[e] * m.elements[e].shapes[w.object_shape[i]].T_element_shape);
+    w.objects[i]->setTransform(w.T_world_element[e] * m.elements[e].whole[static_cast<std::size_t>(w.object_shape[i])].second);
     w.objects[i]->computeAABB();
   }
   if (!w.manager_ready) {
@@ -755,7 +780,7 @@ bool checkImpl(const ModelImpl& m, WsImpl& w, const Eigen::Ref<const VecX>& q, c
         hit = spheresOverlap(m, w, p, req.margin, res.sphere_tests);
       }
     } else {
-      hit = exactCollide(m, w, p, req.margin, false, res.exact_tests);
+      hit = wholeCollide(m, w, p, req.margin, res.exact_tests);
     }
     if (!hit) continue;
     res.in_collision = true;
@@ -1295,10 +1320,14 @@ bool nameMatches(const std::string& pattern, const std::string& element) {
 // A mesh's near-convex parts as shape entries in the mesh's own frame (geometry, BVH and hull
 // built once per mesh in the process: models of the same robot share them; FCL's geometries
 // are only read by queries). Keyed by the mesh object, which loadMesh's cache reuses.
-std::shared_ptr<const std::vector<ShapeEntry>> meshPartEntries(const std::shared_ptr<const TriangleMesh>& mesh) {
+struct MeshGeometry {
+  std::vector<ShapeEntry> parts;  ///< near-convex parts, in the mesh's frame
+  GeometryPtr whole;              ///< the whole mesh's BVH
+};
+std::shared_ptr<const MeshGeometry> meshGeometry(const std::shared_ptr<const TriangleMesh>& mesh) {
   struct Cached {
     std::weak_ptr<const TriangleMesh> mesh;
-    std::shared_ptr<const std::vector<ShapeEntry>> parts;
+    std::shared_ptr<const MeshGeometry> parts;
   };
   static std::mutex mutex;
   static std::map<const TriangleMesh*, Cached> cache;
@@ -1307,11 +1336,12 @@ std::shared_ptr<const std::vector<ShapeEntry>> meshPartEntries(const std::shared
     if (const auto it = cache.find(mesh.get()); it != cache.end() && it->second.mesh.lock() == mesh)
       return it->second.parts;
   }
-  auto parts = std::make_shared<std::vector<ShapeEntry>>();
+  auto parts = std::make_shared<MeshGeometry>();
   for (TriangleMesh& part : nearConvexParts(*mesh, kNearConvex)) {
     Shape ps = Shape::fromMesh(std::make_shared<const TriangleMesh>(std::move(part)));
-    parts->push_back(makeShapeEntry(ps));
+    parts->parts.push_back(makeShapeEntry(ps));
   }
+  parts->whole = parts->parts.size() == 1 ? parts->parts.front().geom : makeGeometry(Shape::fromMesh(mesh));
   const std::lock_guard<std::mutex> lock(mutex);
   for (auto it = cache.begin(); it != cache.end();) it = it->second.mesh.expired() ? cache.erase(it) : std::next(it);
   cache[mesh.get()] = Cached{mesh, parts};
@@ -1336,14 +1366,17 @@ CollisionModel::CollisionModel(const CollisionScene& scene, const std::string& s
       if (s.type == ShapeType::Mesh && s.mesh) {
         // Concave meshes become near-convex parts (the same triangles): the hull-based levels
         // of the certified check then stay tight, and the exact level queries smaller BVHs.
-        for (const ShapeEntry& part : *meshPartEntries(s.mesh)) {
+        const auto g = meshGeometry(s.mesh);
+        for (const ShapeEntry& part : g->parts) {
           ShapeEntry e = part;
           e.T_element_shape = s.T_frame_shape;
           e.bound.center = s.T_frame_shape * part.bound.center;
           el.shapes.push_back(std::move(e));
         }
+        el.whole.emplace_back(g->whole, s.T_frame_shape);
       } else {
         el.shapes.push_back(makeShapeEntry(s));
+        el.whole.emplace_back(el.shapes.back().geom, s.T_frame_shape);
       }
       if (spheres.empty())
         for (const auto& c : coveringSpheres(s, scene.sphere_options)) m.spheres.push_back(c);
