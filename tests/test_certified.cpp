@@ -107,6 +107,72 @@ TEST(ElementLeverArms, BoundSampledDisplacementsOfEveryBody) {
   EXPECT_EQ(model.elementLeverArm(link2, 3), 0.0);  // joint 4 does not move link 2
 }
 
+// The obstacle broadphase (CollisionScene::obstacle_broadphase_from) changes which pairs a
+// certified state visits, not the answers: 300 small boxes and spheres around the Panda (plus
+// its 2 mm boards), random segments checked with the broadphase on and off, the same verdicts,
+// and the accepted ones free at 2 000 exact states.
+TEST(CertifiedMotion, ObstacleBroadphaseGivesTheSameVerdicts) {
+  CollisionScene scene = thinBoardScene();
+  std::mt19937 rng(21);
+  std::uniform_real_distribution<double> xy(-1.2, 1.2), z(0.0, 1.3), size(0.01, 0.06);
+  for (int i = 0; i < 300; ++i) {
+    Obstacle o;
+    o.name = "clutter" + std::to_string(i);
+    Vec3 c(xy(rng), xy(rng), z(rng));
+    if (c.head<2>().norm() < 0.3) c.x() += 0.6;  // keep the base clear
+    o.T_world_obstacle = makePose(rotationFromRpy(xy(rng), xy(rng), xy(rng)), c);
+    o.shapes.push_back(i % 2 ? Shape::box(Vec3(size(rng), size(rng), size(rng))) : Shape::sphere(size(rng)));
+    scene.obstacles.push_back(o);
+  }
+  CollisionScene plain_scene = scene;
+  plain_scene.obstacle_broadphase_from = 1 << 30;
+  const CollisionModel broad(scene), plain(plain_scene);
+  CollisionWorkspace wb(broad), wp(plain);
+  MotionRequest cert;
+  cert.resolution = MotionResolution::Certified;
+  MotionResult rb, rp;
+  int tried = 0, accepted = 0, rejected = 0, states_broad = 0, states_plain = 0;
+  while (tried < 150) {
+    const VecX qa = randomConfiguration(broad, rng);
+    if (!isCollisionFree(broad, wb, qa)) continue;
+    const double scale = std::uniform_real_distribution<double>(0.05, 0.6)(rng);
+    const VecX qb = qa + scale * (randomConfiguration(broad, rng) - qa);
+    if (!isCollisionFree(broad, wb, qb)) continue;
+    ++tried;
+    const bool ok_b = checkMotion(broad, wb, qa, qb, cert, rb);
+    const bool ok_p = checkMotion(plain, wp, qa, qb, cert, rp);
+    EXPECT_EQ(ok_b, ok_p) << "segment " << tried;
+    states_broad += rb.states_checked;
+    states_plain += rp.states_checked;
+    if (ok_b) {
+      ++accepted;
+      EXPECT_TRUE(denseFree(broad, wb, qa, qb, 2000)) << "accepted a colliding segment (" << tried << ")";
+    } else {
+      ++rejected;
+    }
+  }
+  std::cout << "  " << accepted << " accepted, " << rejected << " rejected; states " << states_broad
+            << " (broadphase) / " << states_plain << " (every pair)\n";
+  EXPECT_GT(accepted, 10);
+  EXPECT_GT(rejected, 10);
+  // The discrete cascade too (it visits the same near obstacles), at margins 0 and 1 cm.
+  int colliding = 0;
+  for (int i = 0; i < 400; ++i) {
+    const VecX q = randomConfiguration(broad, rng);
+    for (const double margin : {0.0, 0.01}) {
+      CollisionRequest req;
+      req.margin = margin;
+      req.stop_at_first = false;
+      CollisionResult cb, cp;
+      const bool hit_b = checkCollision(broad, wb, q, req, cb), hit_p = checkCollision(plain, wp, q, req, cp);
+      EXPECT_EQ(hit_b, hit_p) << "state " << i << " margin " << margin;
+      EXPECT_EQ(cb.pairs.size(), cp.pairs.size()) << "state " << i << " margin " << margin;
+      colliding += hit_b;
+    }
+  }
+  EXPECT_GT(colliding, 50);
+}
+
 // Random segments against 2 mm boards: every accepted segment is free at 10 000 exact states,
 // and (contrapositive, counted) every segment the dense check finds colliding is rejected.
 TEST(CertifiedMotion, ThinBoardsNeverPassUnseen) {

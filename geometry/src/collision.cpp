@@ -341,6 +341,12 @@ struct CollisionModel::Impl {
   /// a dense elementCount^2 table gigabytes).
   std::unordered_set<std::uint64_t> allowed;
   std::vector<PairEntry> pairs;  ///< checked pairs (not allowed, not static-static)
+  /// Obstacle broadphase (CollisionScene::obstacle_broadphase_from): on when obstacle_ids is
+  /// not empty. Pairs without an obstacle (always visited), the moving elements, and per
+  /// moving element the pair index of each obstacle (by its position in obstacle_ids; -1 when
+  /// allowed). Each workspace builds its own tree of the obstacles' bounding spheres.
+  std::vector<int> obstacle_ids, free_pairs, moving_ids;
+  std::vector<std::vector<int>> obstacle_pair;  ///< [moving index][obstacle position]
   VecX lever;
   /// Per-element lever arms (elementLeverArm): element e's row starts at lever_row[e] (-1 for
   /// obstacles and the base) and holds its robot's dof values, joint by joint.
@@ -407,6 +413,14 @@ struct CollisionWorkspace::Impl {
   std::vector<Interval> queue;
   std::vector<Interval> certified;
   int hint = 0;  ///< pair that limited the last certified state (checked first)
+  // Obstacle broadphase (ModelImpl::obstacle_ids): the obstacles' bounding spheres in an FCL
+  // tree, a query sphere, and the pairs to visit at the current state.
+  fcl::DynamicAABBTreeCollisionManagerd obstacle_tree;
+  std::vector<std::unique_ptr<fcl::CollisionObjectd>> obstacle_balls;
+  std::vector<int> obstacle_pos;  ///< user data of obstacle_balls: position in obstacle_ids
+  std::shared_ptr<fcl::Sphered> query_ball;
+  std::unique_ptr<fcl::CollisionObjectd> query;
+  std::vector<int> near_obstacles, visit;
   CollisionResult scratch;
   // Broadphase reference: one FCL object per shape, all in one dynamic AABB tree.
   std::vector<std::unique_ptr<fcl::CollisionObjectd>> objects;
@@ -430,6 +444,24 @@ void initWorkspace(const ModelImpl& m, WsImpl& w) {
   w.pose_stamp = 0;
   w.bound_centres.assign(m.elements.size(), Vec3::Zero());
   w.creq.num_max_contacts = 1;
+  if (!m.obstacle_ids.empty()) {
+    w.obstacle_pos.resize(m.obstacle_ids.size());
+    for (std::size_t i = 0; i < m.obstacle_ids.size(); ++i) {
+      const Element& el = m.elements[m.obstacle_ids[i]];
+      auto ball = std::make_shared<fcl::Sphered>(el.bound.radius);
+      w.obstacle_balls.push_back(std::make_unique<fcl::CollisionObjectd>(ball));
+      w.obstacle_balls.back()->setTranslation(el.T_world_fixed * el.bound.center);
+      w.obstacle_balls.back()->computeAABB();
+      w.obstacle_pos[i] = static_cast<int>(i);
+      w.obstacle_balls.back()->setUserData(&w.obstacle_pos[i]);
+      w.obstacle_tree.registerObject(w.obstacle_balls.back().get());
+    }
+    w.obstacle_tree.setup();
+    w.query_ball = std::make_shared<fcl::Sphered>(1.0);
+    w.query = std::make_unique<fcl::CollisionObjectd>(w.query_ball);
+    w.near_obstacles.reserve(m.obstacle_ids.size());
+    w.visit.reserve(m.pairs.size());
+  }
   w.dreq.enable_nearest_points = true;
   w.order.reserve(m.pairs.size());
   w.q_state = VecX::Zero(m.dof);
@@ -757,6 +789,8 @@ void broadphaseCollide(const ModelImpl& m, WsImpl& w, const CollisionRequest& re
   w.manager.collide(&data, broadphaseCallback);
 }
 
+void nearPairs(const ModelImpl& m, WsImpl& w, double h, double keep);
+
 bool checkImpl(const ModelImpl& m, WsImpl& w, const Eigen::Ref<const VecX>& q, const CollisionRequest& req,
                CollisionResult& res) {
   res.clear();
@@ -768,7 +802,13 @@ bool checkImpl(const ModelImpl& m, WsImpl& w, const Eigen::Ref<const VecX>& q, c
   }
   const bool spheres = req.level != CheckLevel::Exact;
   const bool stop = req.stop_at_first;
-  for (std::size_t pi = 0; pi < m.pairs.size(); ++pi) {
+  // Many obstacles: only those whose bounding spheres come within the margin of a moving
+  // element's bound can pass the first test of the sphere levels (the same answers).
+  const bool broad = spheres && !m.obstacle_ids.empty();
+  if (broad) nearPairs(m, w, 0.0, std::max(0.0, req.margin));
+  const std::size_t n_visit = broad ? w.visit.size() : m.pairs.size();
+  for (std::size_t iv = 0; iv < n_visit; ++iv) {
+    const std::size_t pi = broad ? static_cast<std::size_t>(w.visit[iv]) : iv;
     const PairEntry& p = m.pairs[pi];
     if (!classRequested(p.cls, req)) continue;
     bool hit;
@@ -1152,6 +1192,48 @@ double certifiedPairBound(const ModelImpl& m, WsImpl& w, int pi, double target, 
   return full ? std::max(d, lb1) : d;
 }
 
+// FCL broadphase callback of nearPairs: collects the obstacles whose bounding spheres' boxes
+// overlap the query sphere's box.
+bool nearObstacleCallback(fcl::CollisionObjectd* o1, fcl::CollisionObjectd* o2, void* data) {
+  auto& w = *static_cast<WsImpl*>(data);
+  const fcl::CollisionObjectd* o = o1 == w.query.get() ? o2 : o1;
+  w.near_obstacles.push_back(*static_cast<const int*>(o->getUserData()));
+  return false;
+}
+
+// The pairs a certified state of half-interval h must visit (ModelImpl::obstacle_ids): every
+// pair without an obstacle, and each moving element's pairs with the obstacles whose bounding
+// spheres come within r_e + keep + need_e(h) of its bounding sphere's centre, need_e(h) being the
+// element's displacement bound within h (pairDelta and pairLocal of an element-obstacle pair).
+// A skipped obstacle is farther than keep + need_e(h) from the element's bound, so its pair's
+// bound d exceeds keep + need(cap) for every cap <= h and its certified radius exceeds h: it
+// would change no decision (docs/collision.md). The last limiting pair goes first.
+void nearPairs(const ModelImpl& m, WsImpl& w, double h, double keep) {
+  w.visit.clear();
+  w.visit.insert(w.visit.end(), m.free_pairs.begin(), m.free_pairs.end());
+  for (std::size_t k = 0; k < m.moving_ids.size(); ++k) {
+    const int e = m.moving_ids[k];
+    const double s = w.delta[static_cast<std::size_t>(e)];
+    double A = 0.0, C = 0.0;
+    if (m.a_off[e] >= 0) {
+      A = w.a_suffix[static_cast<std::size_t>(m.a_off[e])];
+      C = w.c_suffix[static_cast<std::size_t>(m.lever_row[e])];
+    }
+    const double need = h > 0.0 ? std::min(s * h, (A + C * h) * h) : 0.0;  // h = 0: a single state
+    const double reach = m.elements[e].bound.radius + keep + need;
+    w.query_ball->radius = reach * (1.0 + 1e-9) + 1e-9;  // rounding: the box test must not lose one
+    w.query_ball->computeLocalAABB();
+    w.query->setTranslation(w.bound_centres[e]);
+    w.query->computeAABB();
+    w.near_obstacles.clear();
+    w.obstacle_tree.collide(w.query.get(), &w, nearObstacleCallback);
+    for (const int pos : w.near_obstacles)
+      if (const int pi = m.obstacle_pair[k][static_cast<std::size_t>(pos)]; pi >= 0) w.visit.push_back(pi);
+  }
+  const auto it = std::find(w.visit.begin(), w.visit.end(), w.hint);
+  if (it != w.visit.end()) std::iter_swap(w.visit.begin(), it);
+}
+
 // Sorted sweep over the certified pieces: the end of the prefix [0, t] known free, reported at
 // the last checked state inside it (a state OMPL may add to its tree).
 double certifiedPrefix(WsImpl& w) {
@@ -1240,10 +1322,12 @@ bool certifiedMotion(const ModelImpl& m, WsImpl& w, const Eigen::Ref<const VecX>
     // smallest radius found so far (starting at h), and the pair that limited the previous
     // state is tried first.
     double radius = std::numeric_limits<double>::infinity();
-    const int np = static_cast<int>(m.pairs.size());
-    const int first = w.hint < np ? w.hint : 0;
+    const bool broad = !m.obstacle_ids.empty();
+    if (broad) nearPairs(m, w, h, keep);
+    const int np = broad ? static_cast<int>(w.visit.size()) : static_cast<int>(m.pairs.size());
+    const int first = broad ? 0 : (w.hint < np ? w.hint : 0);
     for (int ip = 0; ip < np; ++ip) {
-      const int pi = ip + first < np ? ip + first : ip + first - np;
+      const int pi = broad ? w.visit[static_cast<std::size_t>(ip)] : (ip + first < np ? ip + first : ip + first - np);
       const PairEntry& p = m.pairs[static_cast<std::size_t>(pi)];
       if (!classRequested(p.cls, req.collision)) continue;
       const double s = pairDelta(m, w, p);
@@ -1516,6 +1600,34 @@ CollisionModel::CollisionModel(const CollisionScene& scene, const std::string& s
           exactCollide(m, w, p, 0.0, true, tests))
         m.allow(p.a, p.b);
     buildPairs();
+  }
+  // Obstacle broadphase for certified motion checks in scenes with many obstacles.
+  {
+    std::vector<int> obstacles;
+    for (int e = 0; e < N; ++e)
+      if (!m.elements[e].moving()) obstacles.push_back(e);
+    if (static_cast<int>(obstacles.size()) >= scene.obstacle_broadphase_from) {
+      m.obstacle_ids = obstacles;
+      std::vector<int> pos_of(static_cast<std::size_t>(N), -1);
+      for (std::size_t i = 0; i < obstacles.size(); ++i) pos_of[static_cast<std::size_t>(obstacles[i])] = static_cast<int>(i);
+      std::vector<int> moving_index(static_cast<std::size_t>(N), -1);
+      for (const int e : moving) {
+        moving_index[static_cast<std::size_t>(e)] = static_cast<int>(m.moving_ids.size());
+        m.moving_ids.push_back(e);
+      }
+      m.obstacle_pair.assign(m.moving_ids.size(), std::vector<int>(obstacles.size(), -1));
+      for (int pi = 0; pi < static_cast<int>(m.pairs.size()); ++pi) {
+        const PairEntry& p = m.pairs[static_cast<std::size_t>(pi)];
+        const int oa = pos_of[static_cast<std::size_t>(p.a)], ob = pos_of[static_cast<std::size_t>(p.b)];
+        if (oa < 0 && ob < 0) {
+          m.free_pairs.push_back(pi);
+        } else {
+          const int mv = oa < 0 ? p.a : p.b;
+          m.obstacle_pair[static_cast<std::size_t>(moving_index[static_cast<std::size_t>(mv)])]
+                         [static_cast<std::size_t>(oa < 0 ? ob : oa)] = pi;
+        }
+      }
+    }
   }
 
   // Lever arms R_k (docs/collision.md): R_k = max over bodies j >= k of

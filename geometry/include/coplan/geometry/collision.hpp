@@ -79,6 +79,10 @@ struct CollisionScene {
   /// is the carried object against the carrying robot's last body.
   bool allow_touching_at_zero = true;
   SphereCoverOptions sphere_options;
+  /// From this many obstacles on, certified motion checks visit only the obstacles near each
+  /// moving element (a static FCL tree of the obstacles' bounding spheres) instead of every
+  /// pair; the answers are the same (docs/collision.md). Tests set it high to compare.
+  int obstacle_broadphase_from = 64;
 };
 
 enum class CheckLevel {
