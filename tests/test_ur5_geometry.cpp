@@ -27,6 +27,7 @@
 #include "coplan/geometry/robot_description.hpp"
 #include "coplan/geometry/robot_io.hpp"
 #include "coplan/geometry/scene.hpp"
+#include "mbm_states.hpp"
 
 namespace coplan {
 namespace {
@@ -361,41 +362,11 @@ TEST(Ur5Geometry, NoAllowedNonAdjacentPairCollidesOnRandomConfigurations) {
 TEST(Ur5Geometry, MotionBenchMakerStartsAndGoalsAgainstTheRealMeshes) {
   const fs::path root = sharedDir() / "benchmarks/motionbenchmaker/ur5";
   if (!fs::is_directory(root)) GTEST_SKIP() << root << " not present (MotionBenchMaker problems)";
-  int problems = 0, states = 0, outside_limits = 0;
-  std::vector<std::string> colliding;
-  const RobotDescription d = loadRobotDescription("ur5");
-  for (const auto& fam : fs::directory_iterator(root)) {
-    if (!fam.is_directory()) continue;
-    for (const auto& f : fs::directory_iterator(fam.path())) {
-      const std::string name = f.path().filename().string();
-      if (name.rfind("scene", 0) != 0) continue;
-      const fs::path req = fam.path() / ("request" + name.substr(5));
-      ++problems;
-      const MoveItProblem p = loadMoveItProblem(f.path().string(), req.string());
-      EXPECT_EQ(p.robot, "ur5");  // chosen from robot_model_name ur5_robotiq85
-      CollisionScene cs;
-      RobotInstance ri{"ur5", d.model, d.geometry};
-      cs.robots.push_back(ri);
-      cs.obstacles = p.obstacles;
-      const CollisionModel model(cs, f.path().string());
-      CollisionWorkspace ws(model);
-      for (const auto& [which, q] : {std::pair<const char*, VecX>{"start", p.start}, {"goal", p.goal}}) {
-        ++states;
-        if (!withinLimits(ri.model, q)) ++outside_limits;
-        CollisionRequest exact;
-        exact.level = CheckLevel::Exact;
-        exact.stop_at_first = false;
-        CollisionResult r;
-        const bool hit = checkCollision(model, ws, q, exact, r);
-        EXPECT_EQ(hit, !isCollisionFree(model, ws, q)) << "cascade and exact disagree";
-        if (hit) {
-          std::string pairs;
-          for (const auto& e : r.pairs) pairs += " " + model.elementName(e.a) + "-" + model.elementName(e.b);
-          colliding.push_back(fam.path().filename().string() + "/" + name + " " + which + ":" + pairs);
-        }
-      }
-    }
-  }
+  const test::MbmStates s = test::checkMbmStates(root, loadRobotDescription("ur5"), "ur5", false, [](const MoveItProblem& p) {
+    EXPECT_EQ(p.robot, "ur5");  // chosen from robot_model_name ur5_robotiq85
+  });
+  const int problems = s.problems, states = s.states, outside_limits = s.outside_limits;
+  const std::vector<std::string>& colliding = s.colliding;
   EXPECT_EQ(problems, 105);
   EXPECT_EQ(states, 210);
   EXPECT_EQ(outside_limits, 0);
