@@ -643,47 +643,48 @@ bool cascadeOverlap(const ModelImpl& m, WsImpl& w, const PairEntry& p, double ma
   return false;
 }
 
-// Exact FCL test of every shape pair. With use_bounds (the cascade), a pair of shapes is skipped
-// when their bounding spheres are apart, or when no sphere of one element's cover reaches the
+// The cascade's exact stage: FCL on the shape pairs (near-convex parts) not excluded by bounds: a
+// pair of shapes is skipped when their bounding spheres are apart, or when no sphere of one element's cover reaches the
 // other's primitive shape (analytic sphere-box/sphere/capsule distances): the covers contain
 // the shapes, so the answer stays exact.
 // `dirs` (may be null): the pair's separating directions (Impl::pair_sep); a shape pair whose
 // separating gap along its direction exceeds the margin is apart (separatingGap).
-bool exactCollide(const ModelImpl& m, WsImpl& w, const PairEntry& p, double margin, bool use_bounds, int& tests,
+// FCL's test of two placed geometries: contact, or (margin > 0) closer than the margin.
+bool geometriesHit(WsImpl& w, const fcl::CollisionGeometryd* a, const Pose& Ta, const fcl::CollisionGeometryd* b,
+                   const Pose& Tb, double margin) {
+  w.cres.clear();
+  if (fcl::collide(a, Ta, b, Tb, w.creq, w.cres) > 0) return true;
+  if (!(margin > 0.0)) return false;
+  w.dres.clear();
+  fcl::distance(a, Ta, b, Tb, w.dreq, w.dres);
+  return w.dres.min_distance < margin;
+}
+
+bool exactCollide(const ModelImpl& m, WsImpl& w, const PairEntry& p, double margin, int& tests,
                   const Vec3* dirs = nullptr) {
   const Element& A = m.elements[p.a];
   const Element& B = m.elements[p.b];
   const Pose& TA = w.T_world_element[p.a];
   const Pose& TB = w.T_world_element[p.b];
   const std::size_t nb = B.shapes.size();
-  if (use_bounds) {
-    sphereCentres(m, w, p.a);
-    sphereCentres(m, w, p.b);
-  }
+  sphereCentres(m, w, p.a);
+  sphereCentres(m, w, p.b);
   for (std::size_t ia = 0; ia < A.shapes.size(); ++ia) {
     const ShapeEntry& sa = A.shapes[ia];
     const Vec3 ca = TA * sa.bound.center;
     const Pose Ta = TA * sa.T_element_shape;
-    if (use_bounds && !spheresMayTouchShape(m, w, B, sa, Ta, margin)) continue;
+    if (!spheresMayTouchShape(m, w, B, sa, Ta, margin)) continue;
     for (std::size_t ib = 0; ib < nb; ++ib) {
       const ShapeEntry& sb = B.shapes[ib];
-      if (use_bounds) {
-        const double r = sa.bound.radius + sb.bound.radius + margin;
-        if ((ca - TB * sb.bound.center).squaredNorm() > r * r) continue;
-      }
+      const double r = sa.bound.radius + sb.bound.radius + margin;
+      if ((ca - TB * sb.bound.center).squaredNorm() > r * r) continue;
       const Pose Tb = TB * sb.T_element_shape;
-      if (use_bounds && !spheresMayTouchShape(m, w, A, sb, Tb, margin)) continue;
+      if (!spheresMayTouchShape(m, w, A, sb, Tb, margin)) continue;
       if (dirs && dirs[ia * nb + ib].squaredNorm() > 0.0 &&
           separatingGap(sa, Ta, sb, Tb, Ta.linear() * dirs[ia * nb + ib]) > margin)
         continue;
       ++tests;
-      w.cres.clear();
-      if (fcl::collide(sa.geom.get(), Ta, sb.geom.get(), Tb, w.creq, w.cres) > 0) return true;
-      if (margin > 0.0) {
-        w.dres.clear();
-        fcl::distance(sa.geom.get(), Ta, sb.geom.get(), Tb, w.dreq, w.dres);
-        if (w.dres.min_distance < margin) return true;
-      }
+      if (geometriesHit(w, sa.geom.get(), Ta, sb.geom.get(), Tb, margin)) return true;
     }
   }
   return false;
@@ -699,13 +700,7 @@ bool wholeCollide(const ModelImpl& m, WsImpl& w, const PairEntry& p, double marg
     for (const auto& [gb, Pb] : B.whole) {
       const Pose Tb = w.T_world_element[p.b] * Pb;
       ++tests;
-      w.cres.clear();
-      if (fcl::collide(ga.get(), Ta, gb.get(), Tb, w.creq, w.cres) > 0) return true;
-      if (margin > 0.0) {
-        w.dres.clear();
-        fcl::distance(ga.get(), Ta, gb.get(), Tb, w.dreq, w.dres);
-        if (w.dres.min_distance < margin) return true;
-      }
+      if (geometriesHit(w, ga.get(), Ta, gb.get(), Tb, margin)) return true;
     }
   }
   return false;
@@ -815,7 +810,7 @@ bool checkImpl(const ModelImpl& m, WsImpl& w, const Eigen::Ref<const VecX>& q, c
     if (spheres) {
       if (req.level == CheckLevel::Cascade) {
         hit = cascadeOverlap(m, w, p, req.margin, res.sphere_tests) &&
-              exactCollide(m, w, p, req.margin, true, res.exact_tests, w.sep.data() + m.pair_sep[pi]);
+              exactCollide(m, w, p, req.margin, res.exact_tests, w.sep.data() + m.pair_sep[pi]);
       } else {
         hit = spheresOverlap(m, w, p, req.margin, res.sphere_tests);
       }
@@ -1597,7 +1592,7 @@ CollisionModel::CollisionModel(const CollisionScene& scene, const std::string& s
     int tests = 0;
     for (const PairEntry& p : m.pairs)
       if (p.cls == PairClass::Self && !m.robots[m.elements[p.a].robot].geometry.self_pairs_listed &&
-          exactCollide(m, w, p, 0.0, true, tests))
+          exactCollide(m, w, p, 0.0, tests))
         m.allow(p.a, p.b);
     buildPairs();
   }
