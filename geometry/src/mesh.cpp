@@ -483,18 +483,22 @@ std::vector<TriangleMesh> nearConvexParts(const TriangleMesh& mesh, double toler
   std::vector<char> alive(grown.size(), 1);
   std::vector<Vec3> centre(grown.size());
   for (std::size_t i = 0; i < grown.size(); ++i) centre[i] = centroid(grown[i]);
-  auto excessOk = [&](const PartBuilder& P, const PartBuilder& Q) {  // Q's vertices on P's planes
+  // P's plane ranges widened by Q's vertices, into lo/hi; false when a plane's excess exceeds
+  // the tolerance (then the union is not near-convex).
+  auto widened = [&](const PartBuilder& P, const PartBuilder& Q, std::vector<double>& lo, std::vector<double>& hi) {
+    lo = P.lo;
+    hi = P.hi;
     for (std::size_t k = 0; k < P.normals.size(); ++k) {
-      double l = P.lo[k], h = P.hi[k];
       for (const int v : Q.verts) {
         const double d = P.normals[k].dot(mesh.vertices[static_cast<std::size_t>(v)]) - P.offsets[k];
-        l = std::min(l, d);
-        h = std::max(h, d);
+        lo[k] = std::min(lo[k], d);
+        hi[k] = std::max(hi[k], d);
       }
-      if (std::min(h, -l) > tolerance) return false;
+      if (std::min(hi[k], -lo[k]) > tolerance) return false;
     }
     return true;
   };
+  std::vector<double> q_lo, q_hi, p_lo, p_hi;
   constexpr std::size_t kCandidates = 8;
   // The merge compares every part with every other (to find its nearest): skipped beyond a
   // budget (large scans or unwelded triangle soups), where the grown parts are kept as they are.
@@ -512,26 +516,14 @@ std::vector<TriangleMesh> nearConvexParts(const TriangleMesh& mesh, double toler
     std::partial_sort(near.begin(), near.begin() + static_cast<std::ptrdiff_t>(k), near.end());
     for (std::size_t c = 0; c < k; ++c) {
       PartBuilder& Q = grown[static_cast<std::size_t>(near[c].second)];
-      if (!excessOk(Q, P) || !excessOk(P, Q)) continue;
-      // Q takes P: planes' ranges widened by the other side's vertices, vertices joined.
-      for (std::size_t j = 0; j < Q.normals.size(); ++j)
-        for (const int v : P.verts) {
-          const double d = Q.normals[j].dot(mesh.vertices[static_cast<std::size_t>(v)]) - Q.offsets[j];
-          Q.lo[j] = std::min(Q.lo[j], d);
-          Q.hi[j] = std::max(Q.hi[j], d);
-        }
-      for (std::size_t j = 0; j < P.normals.size(); ++j) {
-        double l = P.lo[j], h = P.hi[j];
-        for (const int v : Q.verts) {
-          const double d = P.normals[j].dot(mesh.vertices[static_cast<std::size_t>(v)]) - P.offsets[j];
-          l = std::min(l, d);
-          h = std::max(h, d);
-        }
-        Q.normals.push_back(P.normals[j]);
-        Q.offsets.push_back(P.offsets[j]);
-        Q.lo.push_back(l);
-        Q.hi.push_back(h);
-      }
+      if (!widened(Q, P, q_lo, q_hi) || !widened(P, Q, p_lo, p_hi)) continue;
+      // Q takes P: its planes with the widened ranges, P's planes with theirs, the vertices joined.
+      Q.lo = q_lo;
+      Q.hi = q_hi;
+      Q.normals.insert(Q.normals.end(), P.normals.begin(), P.normals.end());
+      Q.offsets.insert(Q.offsets.end(), P.offsets.begin(), P.offsets.end());
+      Q.lo.insert(Q.lo.end(), p_lo.begin(), p_lo.end());
+      Q.hi.insert(Q.hi.end(), p_hi.begin(), p_hi.end());
       for (const int v : P.verts)
         if (std::find(Q.verts.begin(), Q.verts.end(), v) == Q.verts.end()) Q.verts.push_back(v);
       Q.tris.insert(Q.tris.end(), P.tris.begin(), P.tris.end());
