@@ -971,6 +971,18 @@ void stateLevers(const ModelImpl& m, WsImpl& w) {
   }
 }
 
+// Element e's terms of the displacement bound A tau + C tau^2 at the current state (all its
+// robot's joints; 0 for obstacles).
+void elementLocal(const ModelImpl& m, const WsImpl& w, int e, double& A, double& C) {
+  const int off = m.a_off[e];
+  if (off < 0) {
+    A = C = 0.0;
+    return;
+  }
+  A = w.a_suffix[static_cast<std::size_t>(off)];
+  C = w.c_suffix[static_cast<std::size_t>(m.lever_row[e])];
+}
+
 // Coefficients of pair p's displacement bound min(s tau, A tau + C tau^2) at the current state.
 void pairLocal(const ModelImpl& m, const WsImpl& w, const PairEntry& p, double& A, double& C) {
   A = C = 0.0;
@@ -983,10 +995,10 @@ void pairLocal(const ModelImpl& m, const WsImpl& w, const PairEntry& p, double& 
     return;
   }
   for (const int e : {p.a, p.b}) {
-    const int off = m.a_off[e];
-    if (off < 0) continue;
-    A += w.a_suffix[static_cast<std::size_t>(off)];
-    C += w.c_suffix[static_cast<std::size_t>(m.lever_row[e])];
+    double Ae, Ce;
+    elementLocal(m, w, e, Ae, Ce);
+    A += Ae;
+    C += Ce;
   }
 }
 
@@ -1209,11 +1221,8 @@ void nearPairs(const ModelImpl& m, WsImpl& w, double h, double keep) {
   for (std::size_t k = 0; k < m.moving_ids.size(); ++k) {
     const int e = m.moving_ids[k];
     const double s = w.delta[static_cast<std::size_t>(e)];
-    double A = 0.0, C = 0.0;
-    if (m.a_off[e] >= 0) {
-      A = w.a_suffix[static_cast<std::size_t>(m.a_off[e])];
-      C = w.c_suffix[static_cast<std::size_t>(m.lever_row[e])];
-    }
+    double A, C;
+    elementLocal(m, w, e, A, C);  // an element-obstacle pair's pairLocal
     const double need = h > 0.0 ? std::min(s * h, (A + C * h) * h) : 0.0;  // h = 0: a single state
     const double reach = m.elements[e].bound.radius + keep + need;
     w.query_ball->radius = reach * (1.0 + 1e-9) + 1e-9;  // rounding: the box test must not lose one
