@@ -14,6 +14,7 @@
 
 #include <unistd.h>
 
+#include "coplan/geometry/moveit_import.hpp"
 #include "coplan/geometry/scene.hpp"
 #include "coplan/planner/benchmark.hpp"
 #include "coplan/planner/ompl_setup.hpp"
@@ -160,6 +161,39 @@ TEST(Benchmark, TinyCampaignWritesAnOmplLogThatConvertsToADatabase) {
          "assert ok >= 1, ok\n";
   }
   EXPECT_EQ(std::system(("python3 " + py.string() + " " + db.string()).c_str()), 0);
+  fs::remove_all(dir);
+}
+
+// OMPL 1.5's simplifier ends with PathGeometric::checkAndRepair, which leaves a random sample in
+// the path when a segment fails a re-check and no repair is found. On MotionBenchMaker
+// box_panda/0011 with this seed, run 1's simplified path went through the box's side (both
+// re-checks flagged it) before the benchmark kept the planner's path in that case. Every
+// returned path must pass the motion validator's check and both re-checks.
+TEST(Benchmark, ReturnedPathsPassTheirChecksAfterSimplification) {
+  const fs::path shared = std::getenv("COPLAN_SHARED") ? fs::path(std::getenv("COPLAN_SHARED"))
+                                                        : fs::path(COPLAN_SOURCE_DIR).parent_path() / "shared";
+  const fs::path fam = shared / "benchmarks/motionbenchmaker/panda/box_panda";
+  if (!fs::exists(fam / "scene0011.yaml")) GTEST_SKIP() << "no MotionBenchMaker problems at " << fam;
+  const Scene s = importMoveItScene((fam / "scene0011.yaml").string(), (fam / "request0011.yaml").string());
+  const fs::path dir = tempDir("simplify");
+  const fs::path log = dir / "box_panda__0011.log";
+  BenchmarkOptions o;
+  o.seed = 197976;  // the campaign seed of that problem (1 + 7919 * 25) in a table_pick + box run
+  o.trajectory = false;
+  const BenchmarkResult r = runBenchmark(s, "box_panda/0011", "box_panda", 3, log.string(), o);
+  ASSERT_EQ(r.runs.size(), 3u);
+  int solved = 0, reverted = 0;
+  for (const BenchmarkRun& run : r.runs) {
+    if (!run.solved) continue;
+    ++solved;
+    reverted += run.simplification_reverted;
+    EXPECT_FALSE(run.recheck_collision);
+    EXPECT_FALSE(run.fine_collision);
+  }
+  EXPECT_GE(solved, 2);
+  const std::string text = readAll(log);
+  EXPECT_NE(text.find("simplification reverted BOOLEAN"), std::string::npos);
+  std::printf("solved %d of 3, simplification reverted in %d\n", solved, reverted);
   fs::remove_all(dir);
 }
 

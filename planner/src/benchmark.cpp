@@ -67,7 +67,7 @@ const std::vector<std::string>& benchmarkRunProperties() {
       "recheck collision BOOLEAN",    "recheck fine collision BOOLEAN", "recheck states INTEGER",
       "trajectory duration REAL",     "verified BOOLEAN",           "retime factor REAL",
       "peak torque ratio REAL",       "peak velocity ratio REAL",   "min clearance REAL",
-      "verification time REAL",       "verdict STRING"};
+      "verification time REAL",       "verdict STRING",             "simplification reverted BOOLEAN"};
   return keys;
 }
 
@@ -99,6 +99,25 @@ int shardRunCount(int problem, int runs, int shard_index, int shard_count) {
     if ((base + r) % shard_count == shard_index) ++c;
   return c;
 }
+
+namespace {
+/// A path the re-check flags is kept for inspection next to the log (LOG.runK.flagged-path.txt,
+/// LOG without a trailing ".tmp"): one waypoint per line, joint values in radians.
+void writeFlaggedPath(const std::string& log_path, int run, const std::string& planner, const std::vector<VecX>& wps) {
+  std::string stem = log_path;
+  if (stem.size() > 4 && stem.compare(stem.size() - 4, 4, ".tmp") == 0) stem.resize(stem.size() - 4);
+  const std::string path = stem + ".run" + std::to_string(run) + ".flagged-path.txt";
+  const std::string tmp = path + ".tmp";
+  std::FILE* f = std::fopen(tmp.c_str(), "w");
+  if (!f) return;  // diagnostics only: the log still records the flag
+  std::fprintf(f, "# run %d, %s: returned path flagged by the re-check; one waypoint per line (rad)\n", run, planner.c_str());
+  for (const VecX& q : wps) {
+    for (int j = 0; j < q.size(); ++j) std::fprintf(f, j ? " %.17g" : "%.17g", q[j]);
+    std::fputc('\n', f);
+  }
+  if (std::fclose(f) == 0) std::rename(tmp.c_str(), path.c_str());
+}
+}  // namespace
 
 BenchmarkResult runBenchmark(const Scene& scene, const std::string& experiment, const std::string& family, int runs,
                              const std::string& log_path, const BenchmarkOptions& opt) {
@@ -182,6 +201,32 @@ BenchmarkResult runBenchmark(const Scene& scene, const std::string& experiment, 
     const ob::ProblemDefinitionPtr pdef = ss.getProblemDefinition();
     br.solved = pdef->hasExactSolution();
     std::string status = "no path";
+    if (br.solved && opt.simplify) {
+      // OMPL's SimpleSetup::simplifySolution(), as Benchmark would run it, but guarded: its last
+      // step, PathGeometric::checkAndRepair, overwrites a waypoint with random nearby samples
+      // when a segment fails a re-check and leaves the last sample in place when no repair is
+      // found, so the simplified path can contain a segment no validator accepted (seen on
+      // MotionBenchMaker box_panda: a borderline segment accepted once at 0.1 mm, rejected on
+      // the re-check). A simplified path that fails PathGeometric::check() is replaced by the
+      // planner's path, which every motion check accepted; "simplification reverted" says so.
+      auto* path = pdef->getSolutionPath()->as<og::PathGeometric>();
+      const og::PathGeometric raw(*path);
+      const auto ts = Clock::now();
+      ss.simplifySolution();
+      const double t_simp = since(ts);
+      const bool simplified_ok = path->check();
+      if (!simplified_ok) *path = raw;
+      run["simplification time REAL"] = real(t_simp);
+      run["simplification reverted BOOLEAN"] = simplified_ok ? "0" : "1";
+      run["simplified solution length REAL"] = real(path->length());
+      run["simplified solution smoothness REAL"] = real(path->smoothness());
+      run["simplified solution clearance REAL"] = real(path->clearance());
+      run["simplified solution segments INTEGER"] = std::to_string(path->getStateCount() - 1);
+      const std::string correct = path->check() ? "1" : "0";
+      run["simplified correct solution BOOLEAN"] = correct;
+      run["simplified correct solution strict BOOLEAN"] = correct;  // the validators have no resolution factor
+      br.simplification_reverted = !simplified_ok;
+    }
     if (br.solved) {
       const auto* path = pdef->getSolutionPath()->as<og::PathGeometric>();
       const int n = model.dof();
@@ -202,6 +247,8 @@ BenchmarkResult runBenchmark(const Scene& scene, const std::string& experiment, 
           states += mres.states_checked;
           br.fine_collision = br.fine_collision || !mres.valid;
         }
+        if ((br.recheck_collision || br.fine_collision) && !log_path.empty())
+          writeFlaggedPath(log_path, run_index, br.planner, wps);
         run["recheck collision BOOLEAN"] = br.recheck_collision ? "1" : "0";
         run["recheck fine collision BOOLEAN"] = br.fine_collision ? "1" : "0";
         run["recheck states INTEGER"] = std::to_string(states);
@@ -241,6 +288,7 @@ BenchmarkResult runBenchmark(const Scene& scene, const std::string& experiment, 
       } else {
         status = "solved";
       }
+      if (br.simplification_reverted) status += ", simplification reverted";
       if (br.recheck_collision || br.fine_collision) status += ", RECHECK COLLISION";
     }
     result.runs.push_back(br);
@@ -255,7 +303,8 @@ BenchmarkResult runBenchmark(const Scene& scene, const std::string& experiment, 
   });
 
   ompl::tools::Benchmark::Request breq(opt.time_limit, opt.memory_limit, static_cast<unsigned>(runs), 0.05,
-                                       /*displayProgress=*/false, /*saveConsoleOutput=*/false, opt.simplify);
+                                       /*displayProgress=*/false, /*saveConsoleOutput=*/false,
+                                       /*simplify=*/false);  // done in the post-run event, guarded
   bench.benchmark(breq);
   if (!log_path.empty()) {
     if (!bench.saveResultsToFile(log_path.c_str())) throw std::runtime_error(log_path + ": cannot write the OMPL log");

@@ -21,7 +21,7 @@ struct BenchmarkOptions {
   double time_limit = 1.0;     ///< s per run
   double memory_limit = 4096;  ///< MB per run (OMPL's Benchmark::Request::maxMem)
   std::uint32_t seed = 1;      ///< ompl::RNG::setSeed before the experiment (0: OMPL's own)
-  bool simplify = true;        ///< OMPL's SimpleSetup::simplifySolution after each solved run
+  bool simplify = true;        ///< OMPL's SimpleSetup::simplifySolution after each solved run; a result failing check() is reverted
   MotionCheck motion_check = MotionCheck::Certified;
   double clearance = 0.01;     ///< m, DisplacementBound step (PlanningRequest::clearance)
   double resolution = 0.01;    ///< FixedResolution fraction (OMPL's default 1 %)
@@ -48,6 +48,7 @@ struct BenchmarkRun {
   double duration = 0.0;      ///< s, final trajectory
   bool recheck_collision = false;  ///< some segment collides under ConservativeAdvancement
   bool fine_collision = false;     ///< some segment collides at the 10× finer DisplacementBound
+  bool simplification_reverted = false;  ///< OMPL's simplified path failed check(): the planner's path is kept
 };
 
 struct BenchmarkResult {
