@@ -470,5 +470,46 @@ TEST(PandaGeometry, MotionBenchMakerStartsAndGoalsAreFreeWithTheRealMeshes) {
   EXPECT_TRUE(colliding.empty()) << colliding.size() << " states collide with the real meshes:" << list;
 }
 
+// The clearance of a distance query (branch and bound over the pairs, near-convex parts with
+// separating-gap and convex-hull bounds in front of the meshes' BVH distance) equals the brute
+// minimum of FCL's distance between the whole shapes of every checked pair.
+TEST(PandaGeometry, ClearanceEqualsTheBruteForceMeshDistance) {
+  const Scene s = loadScene(std::string(COPLAN_SOURCE_DIR) + "/scenes/panda_table_shelf.yaml");
+  const CollisionModel model(s.collision, s.source);
+  CollisionWorkspace ws(model);
+  // Shapes and frame of every element, by name.
+  std::map<std::string, const std::vector<Shape>*> shapes;
+  for (const RobotInstance& r : s.collision.robots)
+    for (const BodyGeometry& b : r.geometry.bodies) shapes[r.name + "/" + b.name] = &b.shapes;
+  for (const Obstacle& o : s.collision.obstacles) shapes[o.name] = &o.shapes;
+  if (s.collision.object) shapes[s.collision.object->name] = &s.collision.object->shapes;
+  std::mt19937 rng(5);
+  const RobotModel& arm = model.robot(0);
+  int checked = 0;
+  while (checked < 6) {
+    VecX q(arm.dof());
+    for (int j = 0; j < arm.dof(); ++j)
+      q[j] = std::uniform_real_distribution<double>(arm.joints[j].limits.q_min, arm.joints[j].limits.q_max)(rng);
+    CollisionRequest req;
+    req.distance = true;
+    CollisionResult res;
+    if (checkCollision(model, ws, q, req, res)) continue;
+    ++checked;
+    updateCollisionPoses(model, ws, q);
+    double brute = std::numeric_limits<double>::infinity();
+    for (int a = 0; a < model.elementCount(); ++a)
+      for (int b = a + 1; b < model.elementCount(); ++b) {
+        const bool obstacles = model.elementName(a).find('/') == std::string::npos &&
+                               model.elementName(b).find('/') == std::string::npos;
+        if (model.isAllowed(a, b) || obstacles) continue;
+        ASSERT_TRUE(shapes.count(model.elementName(a)) && shapes.count(model.elementName(b))) << model.elementName(a);
+        for (const Shape& sa : *shapes[model.elementName(a)])
+          for (const Shape& sb : *shapes[model.elementName(b)])
+            brute = std::min(brute, shapeDistance(sa, ws.elementPose(a), sb, ws.elementPose(b)));
+      }
+    EXPECT_NEAR(res.clearance, brute, 1e-6) << "configuration " << checked;
+  }
+}
+
 }  // namespace
 }  // namespace coplan

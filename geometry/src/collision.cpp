@@ -714,13 +714,34 @@ void exactDistance(const ModelImpl& m, WsImpl& w, int pair, double& best, Collis
   const Element& B = m.elements[p.b];
   const Pose& TA = w.T_world_element[p.a];
   const Pose& TB = w.T_world_element[p.b];
-  for (const ShapeEntry& sa : A.shapes) {
+  Vec3* dirs = w.sep.data() + m.pair_sep[static_cast<std::size_t>(pair)];
+  const std::size_t nb = B.shapes.size();
+  for (std::size_t ia = 0; ia < A.shapes.size(); ++ia) {
+    const ShapeEntry& sa = A.shapes[ia];
     const Vec3 ca = TA * sa.bound.center;
     const Pose Ta = TA * sa.T_element_shape;
-    for (const ShapeEntry& sb : B.shapes) {
+    for (std::size_t ib = 0; ib < nb; ++ib) {
+      const ShapeEntry& sb = B.shapes[ib];
       const double lb = (ca - TB * sb.bound.center).norm() - sa.bound.radius - sb.bound.radius;
       if (lb >= best) continue;
       const Pose Tb = TB * sb.T_element_shape;
+      // Lower bounds before the meshes' BVH distance: the separating gap along the pair's last
+      // direction, then the distance of the convex hulls (GJK; the hulls contain the shapes).
+      Vec3& dir = dirs[ia * nb + ib];
+      if (dir.squaredNorm() > 0.0 && separatingGap(sa, Ta, sb, Tb, Ta.linear() * dir) >= best) continue;
+      if (sa.hull != sa.geom || sb.hull != sb.geom) {
+        w.dres.clear();
+        fcl::distance(sa.hull.get(), Ta, sb.hull.get(), Tb, w.dreq, w.dres);
+        if (w.dres.min_distance > 0.0) {
+          const Vec3 v = w.dres.nearest_points[1] - w.dres.nearest_points[0];
+          if (v.allFinite() && v.norm() > 1e-9) {
+            const Vec3 n = v.normalized();
+            const double gap = separatingGap(sa, Ta, sb, Tb, n);
+            if (gap > 0.0) dir = Ta.linear().transpose() * n;
+            if (gap >= best) continue;
+          }
+        }
+      }
       ++res.exact_tests;
       w.dres.clear();
       fcl::distance(sa.geom.get(), Ta, sb.geom.get(), Tb, w.dreq, w.dres);
