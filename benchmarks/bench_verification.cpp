@@ -4,6 +4,8 @@
 // samples.
 //   BM_TimeLawAndVerify/0: limits + Newton-Euler torques (no collision checking)
 //   BM_TimeLawAndVerify/1: the same plus the exact continuous collision check
+//   BM_TimeLawAndVerify/2: the same plus the minimum-clearance report (an exact distance query
+//                          every 10 ms of motion, VerifyOptions' default, as plan-and-verify)
 //
 //   bench_verification [--benchmark_min_time=0.5]
 
@@ -47,7 +49,7 @@ void BM_TimeLawAndVerify(benchmark::State& state) {
   Fixture& f = fixture();
   VerifyOptions opt;
   opt.check_collision = state.range(0) != 0;
-  opt.clearance_period = 0.0;  // no distance queries: verdict only
+  opt.clearance_period = state.range(0) == 2 ? 0.01 : 0.0;  // 0: no distance queries (verdict only)
   opt.keep_samples = false;
   int samples = 0;
   bool verified = true;
@@ -61,9 +63,11 @@ void BM_TimeLawAndVerify(benchmark::State& state) {
   }
   state.counters["samples"] = samples;
   state.counters["verified"] = verified ? 1 : 0;
-  state.SetLabel(opt.check_collision ? "limits+torques+collision" : "limits+torques");
+  state.SetLabel(opt.check_collision ? (opt.clearance_period > 0.0 ? "limits+torques+collision+clearance"
+                                                                  : "limits+torques+collision")
+                                     : "limits+torques");
 }
-BENCHMARK(BM_TimeLawAndVerify)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_TimeLawAndVerify)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -413,6 +413,8 @@ struct CollisionWorkspace::Impl {
   std::vector<Interval> queue;
   std::vector<Interval> certified;
   int hint = 0;  ///< pair that limited the last certified state (checked first)
+  int distance_hint = -1;  ///< closest pair of the last distance query (checked first)
+  std::vector<std::pair<double, int>> part_order;  ///< exactDistance's shape pairs (reserved)
   // Obstacle broadphase (ModelImpl::obstacle_ids): the obstacles' bounding spheres in an FCL
   // tree, a query sphere, and the pairs to visit at the current state.
   fcl::DynamicAABBTreeCollisionManagerd obstacle_tree;
@@ -464,6 +466,10 @@ void initWorkspace(const ModelImpl& m, WsImpl& w) {
   }
   w.dreq.enable_nearest_points = true;
   w.order.reserve(m.pairs.size());
+  std::size_t most_pairs = 0;
+  for (const PairEntry& p : m.pairs)
+    most_pairs = std::max(most_pairs, m.elements[p.a].shapes.size() * m.elements[p.b].shapes.size());
+  w.part_order.reserve(most_pairs);
   w.q_state = VecX::Zero(m.dof);
   w.dq = VecX::Zero(m.dof);
   w.delta.assign(m.elements.size(), 0.0);
@@ -589,12 +595,6 @@ double coverBound(const ModelImpl& m, WsImpl& w, int a, int b, double near, doub
   return lb;
 }
 
-// Lower bound of the distance between the elements from their sphere covers (m); may be < 0.
-double sphereLowerBound(const ModelImpl& m, WsImpl& w, const PairEntry& p, int& tests) {
-  return coverBound(m, w, p.a, p.b, std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
-                    tests);
-}
-
 // True when some sphere of A and some sphere of B are closer than margin.
 bool spheresOverlap(const ModelImpl& m, WsImpl& w, const PairEntry& p, double margin, int& tests) {
   const Element& A = m.elements[p.a];
@@ -716,42 +716,62 @@ void exactDistance(const ModelImpl& m, WsImpl& w, int pair, double& best, Collis
   const Pose& TB = w.T_world_element[p.b];
   Vec3* dirs = w.sep.data() + m.pair_sep[static_cast<std::size_t>(pair)];
   const std::size_t nb = B.shapes.size();
+  // Cheap lower bounds of every shape pair first (bounding spheres, the separating gap along the
+  // pair's last direction); then, in increasing order of those, the convex hulls' gap (GJK on
+  // the hulls, which contain the shapes) and the meshes' BVH distance, until a bound reaches the
+  // best distance so far.
+  w.part_order.clear();
   for (std::size_t ia = 0; ia < A.shapes.size(); ++ia) {
     const ShapeEntry& sa = A.shapes[ia];
     const Vec3 ca = TA * sa.bound.center;
-    const Pose Ta = TA * sa.T_element_shape;
     for (std::size_t ib = 0; ib < nb; ++ib) {
       const ShapeEntry& sb = B.shapes[ib];
-      const double lb = (ca - TB * sb.bound.center).norm() - sa.bound.radius - sb.bound.radius;
+      double lb = (ca - TB * sb.bound.center).norm() - sa.bound.radius - sb.bound.radius;
       if (lb >= best) continue;
-      const Pose Tb = TB * sb.T_element_shape;
-      // Lower bounds before the meshes' BVH distance: the separating gap along the pair's last
-      // direction, then the distance of the convex hulls (GJK; the hulls contain the shapes).
-      Vec3& dir = dirs[ia * nb + ib];
-      if (dir.squaredNorm() > 0.0 && separatingGap(sa, Ta, sb, Tb, Ta.linear() * dir) >= best) continue;
-      if (sa.hull != sa.geom || sb.hull != sb.geom) {
-        w.dres.clear();
-        fcl::distance(sa.hull.get(), Ta, sb.hull.get(), Tb, w.dreq, w.dres);
-        if (w.dres.min_distance > 0.0) {
-          const Vec3 v = w.dres.nearest_points[1] - w.dres.nearest_points[0];
-          if (v.allFinite() && v.norm() > 1e-9) {
-            const Vec3 n = v.normalized();
-            const double gap = separatingGap(sa, Ta, sb, Tb, n);
-            if (gap > 0.0) dir = Ta.linear().transpose() * n;
-            if (gap >= best) continue;
-          }
+      const Vec3& dir = dirs[ia * nb + ib];
+      if (dir.squaredNorm() > 0.0) {
+        const Pose Ta = TA * sa.T_element_shape;
+        lb = std::max(lb, separatingGap(sa, Ta, sb, TB * sb.T_element_shape, Ta.linear() * dir));
+        if (lb >= best) continue;
+      }
+      w.part_order.emplace_back(lb, static_cast<int>(ia * nb + ib));
+    }
+  }
+  // A min-heap (linear to build; most queries pop only a few).
+  const auto later = [](const std::pair<double, int>& x, const std::pair<double, int>& y) { return x > y; };
+  std::make_heap(w.part_order.begin(), w.part_order.end(), later);
+  while (!w.part_order.empty()) {
+    std::pop_heap(w.part_order.begin(), w.part_order.end(), later);
+    const auto [lb, k] = w.part_order.back();
+    w.part_order.pop_back();
+    if (lb >= best) break;
+    const std::size_t ia = static_cast<std::size_t>(k) / nb, ib = static_cast<std::size_t>(k) % nb;
+    const ShapeEntry& sa = A.shapes[ia];
+    const ShapeEntry& sb = B.shapes[ib];
+    const Pose Ta = TA * sa.T_element_shape;
+    const Pose Tb = TB * sb.T_element_shape;
+    if (sa.hull != sa.geom || sb.hull != sb.geom) {
+      w.dres.clear();
+      fcl::distance(sa.hull.get(), Ta, sb.hull.get(), Tb, w.dreq, w.dres);
+      if (w.dres.min_distance > 0.0) {
+        const Vec3 v = w.dres.nearest_points[1] - w.dres.nearest_points[0];
+        if (v.allFinite() && v.norm() > 1e-9) {
+          const Vec3 n = v.normalized();
+          const double gap = separatingGap(sa, Ta, sb, Tb, n);
+          if (gap > 0.0) dirs[k] = Ta.linear().transpose() * n;
+          if (gap >= best) continue;
         }
       }
-      ++res.exact_tests;
-      w.dres.clear();
-      fcl::distance(sa.geom.get(), Ta, sb.geom.get(), Tb, w.dreq, w.dres);
-      const double d = std::max(w.dres.min_distance, 0.0);
-      if (d < best) {
-        best = d;
-        res.closest = {p.a, p.b};
-        res.p_world_a = w.dres.nearest_points[0];
-        res.p_world_b = w.dres.nearest_points[1];
-      }
+    }
+    ++res.exact_tests;
+    w.dres.clear();
+    fcl::distance(sa.geom.get(), Ta, sb.geom.get(), Tb, w.dreq, w.dres);
+    const double d = std::max(w.dres.min_distance, 0.0);
+    if (d < best) {
+      best = d;
+      res.closest = {p.a, p.b};
+      res.p_world_a = w.dres.nearest_points[0];
+      res.p_world_b = w.dres.nearest_points[1];
     }
   }
 }
@@ -849,17 +869,34 @@ bool checkImpl(const ModelImpl& m, WsImpl& w, const Eigen::Ref<const VecX>& q, c
     return true;
   }
   if (req.distance && req.level != CheckLevel::Spheres) {
-    // Branch and bound: exact distances in the order of the sphere lower bounds.
+    // Branch and bound: pairs in the order of their element bounds' distance; the pair that was
+    // closest in the last query goes first (its exact distance is usually near the answer, so
+    // the others are cut early). A pair is refined to its sphere covers' bound, limited to the
+    // spheres within the best distance so far (coverBound: sound for any such limit), and to
+    // the exact distance only when that bound is below the best.
     w.order.clear();
-    for (int i = 0; i < static_cast<int>(m.pairs.size()); ++i)
-      if (classRequested(m.pairs[i].cls, req))
-        w.order.emplace_back(sphereLowerBound(m, w, m.pairs[i], res.sphere_tests), i);
+    for (int i = 0; i < static_cast<int>(m.pairs.size()); ++i) {
+      const PairEntry& p = m.pairs[static_cast<std::size_t>(i)];
+      if (!classRequested(p.cls, req)) continue;
+      ++res.sphere_tests;
+      const double lb = (w.bound_centres[p.a] - w.bound_centres[p.b]).norm() - m.elements[p.a].bound.radius -
+                        m.elements[p.b].bound.radius;
+      w.order.emplace_back(i == w.distance_hint ? -std::numeric_limits<double>::infinity() : lb, i);
+    }
     std::sort(w.order.begin(), w.order.end());
     double best = std::numeric_limits<double>::infinity();
+    int closest = -1;
     for (const auto& [lb, i] : w.order) {
       if (lb >= best) break;
+      const PairEntry& p = m.pairs[static_cast<std::size_t>(i)];
+      if (std::isfinite(best) &&
+          coverBound(m, w, p.a, p.b, best, -std::numeric_limits<double>::infinity(), res.sphere_tests) >= best)
+        continue;
+      const double before = best;
       exactDistance(m, w, i, best, res);
+      if (best < before) closest = i;
     }
+    if (closest >= 0) w.distance_hint = closest;
     res.clearance = best;
   }
   return false;
