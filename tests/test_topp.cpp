@@ -558,6 +558,7 @@ TEST(ToppPipeline, PlansTimesAndVerifies) {
       const CollisionModel shelf(sc.collision, sc.source);
       PlanRequest req = planRequestFromScene(sc, shelf);
       req.planning.time_limit = 2.0;
+      req.planning.params["range"] = "0";  // OMPL's own default range: the path of the results file
       req.topp = true;
       req.path = PathMode::Blend;
       const PlanAndVerifyResult w = planAndVerify(shelf, req);

@@ -166,7 +166,9 @@ BenchmarkResult runBenchmark(const Scene& scene, const std::string& experiment, 
   bench.addExperimentParameter("clearance", "REAL", real(opt.clearance));
   for (const std::string& spec : opt.planners) {
     const auto [name, params] = plannerSpec(spec);
-    bench.addPlanner(makeOmplPlanner(name, ss.getSpaceInformation(), params));
+    ob::PlannerPtr planner = makeOmplPlanner(name, ss.getSpaceInformation(), params);
+    detail::applyDefaultRange(*planner, *ss.getSpaceInformation(), params);
+    bench.addPlanner(planner);
   }
 
   // Pipeline pieces shared by the runs.

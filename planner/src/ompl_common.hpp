@@ -4,6 +4,8 @@
 // motion validators. Internal to coplan::planner (not installed).
 
 #include <algorithm>
+#include <cstdio>
+#include <map>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -321,6 +323,22 @@ inline void setParams(ob::Planner& planner, const std::string& name, const std::
     if (!planner.params().setParam(key, value))
       throw std::invalid_argument("planner '" + name + "': parameter '" + key + "' rejects value '" + value + "'");
   }
+}
+
+// coplan's default `range` (OMPL: the longest motion a tree planner adds at once) in joint
+// space: 1 (rad, for revolute joints) unless OMPL's own default, 0.2 x the space's maximum
+// extent, is shorter; only when the user gives none. A certified motion check costs more the
+// longer the motion, and long extensions through clutter are mostly rejected: on the
+// MotionBenchMaker Panda problems RRTConnect at 1 rad solved more runs within 1 s with a lower
+// median and p90 than at OMPL's 2.6 rad (docs/planning.md, "Range").
+constexpr double kDefaultRange = 1.0;
+inline void applyDefaultRange(ob::Planner& planner, const ob::SpaceInformation& si,
+                              const std::map<std::string, std::string>& params) {
+  if (params.count("range") || !planner.params().hasParam("range")) return;
+  const double r = std::min(kDefaultRange, 0.2 * si.getMaximumExtent());
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", r);
+  planner.params().setParam("range", buf);
 }
 
 inline ob::SpaceInformationPtr makeSpace(const CollisionModel& model) {

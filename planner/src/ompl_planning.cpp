@@ -289,6 +289,7 @@ PlanResult plan(const CollisionModel& model, const PlanningRequest& request) {
 
   ob::PlannerPtr planner = (*findPlanner(req.planner))(si);
   setParams(*planner, req.planner, req.params);
+  applyDefaultRange(*planner, *si, req.params);
   planner->setProblemDefinition(pdef);
 
   const auto t_plan = Clock::now();

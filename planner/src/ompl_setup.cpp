@@ -67,7 +67,9 @@ OmplProblem::OmplProblem(const CollisionModel& model, const PlanningRequest& req
   auto objective = std::make_shared<ob::PathLengthOptimizationObjective>(si);
   if (!req.anytime) objective->setCostThreshold(ob::Cost(std::numeric_limits<double>::infinity()));
   I.ss->setOptimizationObjective(objective);
-  I.ss->setPlanner(makeOmplPlanner(req.planner, si, req.params));
+  ob::PlannerPtr planner = makeOmplPlanner(req.planner, si, req.params);
+  applyDefaultRange(*planner, *si, req.params);
+  I.ss->setPlanner(planner);
 }
 
 OmplProblem::~OmplProblem() = default;
