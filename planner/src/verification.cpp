@@ -281,6 +281,10 @@ VerificationReport verify(const CollisionModel& model, InverseDynamics* dynamics
   MotionRequest exact_req;  // certified check of the chord, kept f δ away from contact
   exact_req.resolution = MotionResolution::Certified;
   exact_req.chain = true;  // consecutive chords of one motion: anchors carry over short chords
+  // Contact tolerance 0.05 mm, half the 0.1 mm the planner's certified check keeps: a planned
+  // path timed point to point (the motion on its segments) then verifies whenever f δ < 0.05 mm
+  // (µm at 1 kHz), instead of failing on a segment the planner certified at 0.1 mm + ε.
+  exact_req.min_clearance = 5e-5;
   exact_req.collision = state_req;
   exact_req.collision.margin = state_req.margin + f_pairs * delta;
   MotionResult mres;
