@@ -197,5 +197,28 @@ TEST(Benchmark, ReturnedPathsPassTheirChecksAfterSimplification) {
   fs::remove_all(dir);
 }
 
+// A path the planner certified (0.1 mm kept) verifies once timed: on MotionBenchMaker UR5
+// bookshelf_tall/0006 with this seed and OMPL's range, run 2's blended trajectory collided and
+// its point-to-point fallback, which moves on the path's segments, failed verification while
+// verification also kept 0.1 mm (plus the chord margin) on them.
+TEST(Benchmark, CertifiedPathsVerifyWhenTimedPointToPoint) {
+  const fs::path shared = std::getenv("COPLAN_SHARED") ? fs::path(std::getenv("COPLAN_SHARED"))
+                                                        : fs::path(COPLAN_SOURCE_DIR).parent_path() / "shared";
+  const fs::path fam = shared / "benchmarks/motionbenchmaker/ur5/bookshelf_tall_ur5";
+  if (!fs::exists(fam / "scene0006.yaml")) GTEST_SKIP() << "no MotionBenchMaker problems at " << fam;
+  const Scene s = importMoveItScene((fam / "scene0006.yaml").string(), (fam / "request0006.yaml").string());
+  BenchmarkOptions o;
+  o.planners = {"RRTConnect:range=0"};  // OMPL's own default range, as in that campaign
+  o.seed = 158381;                      // 1 + 7919 * 20: the campaign seed of that problem
+  o.time_limit = 5.0;
+  o.recheck = false;
+  const BenchmarkResult r = runBenchmark(s, "bookshelf_tall_ur5/0006", "bookshelf_tall_ur5", 2, "", o);
+  ASSERT_EQ(r.runs.size(), 2u);
+  for (const BenchmarkRun& run : r.runs) {
+    ASSERT_TRUE(run.solved);
+    EXPECT_TRUE(run.verified);
+  }
+}
+
 }  // namespace
 }  // namespace coplan::planner
