@@ -8,6 +8,7 @@
 #include <random>
 
 #include "coplan/geometry/collision.hpp"
+#include "coplan/geometry/kinematics.hpp"
 #include "coplan/geometry/scene.hpp"
 #include "coplan/geometry/mesh.hpp"
 
@@ -118,6 +119,39 @@ void BM_PandaCluttered(benchmark::State& state) {
 }
 // Levels: 0 Spheres, 1 Cascade, 3 Broadphase (plain FCL); then 2 Exact for reference.
 BENCHMARK(BM_PandaCluttered)->ArgsProduct({{0, 1, 3, 2}, {0, 1}});
+
+// Certified motion checks (the planner's default motion validator) on panda_cluttered: 200
+// seeded segments between free configurations at most 1 rad apart (coplan's default range),
+// about half of them colliding. Time per segment; states per segment as a counter.
+void BM_PandaCertifiedMotion(benchmark::State& state) {
+  const PandaFixture& f = pandaFixture();
+  std::vector<std::pair<VecX, VecX>> segs;
+  std::mt19937 rng(3);
+  for (std::size_t i = 0; segs.size() < 200; ++i) {
+    const VecX& a = f.free[i % f.free.size()];
+    VecX d(a.size());
+    for (int j = 0; j < d.size(); ++j) d[j] = std::normal_distribution<double>(0.0, 1.0)(rng);
+    const VecX b = a + d.normalized() * std::uniform_real_distribution<double>(0.1, 1.0)(rng);
+    if (withinLimits(f.model.robot(0), b)) segs.emplace_back(a, b);
+  }
+  CollisionWorkspace ws(f.model);
+  MotionRequest req;
+  req.resolution = MotionResolution::Certified;
+  req.collision.stop_at_first = true;
+  MotionResult res;
+  std::size_t i = 0;
+  long states = 0, valid = 0;
+  for (auto _ : state) {
+    valid += checkMotion(f.model, ws, segs[i].first, segs[i].second, req, res);
+    states += res.states_checked;
+    i = (i + 1) % segs.size();
+  }
+  state.counters["states_per_segment"] = static_cast<double>(states) / state.iterations();
+  state.counters["valid_fraction"] = static_cast<double>(valid) / state.iterations();
+  state.counters["us_per_state"] =
+      benchmark::Counter(static_cast<double>(states), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_PandaCertifiedMotion)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

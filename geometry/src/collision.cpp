@@ -1408,7 +1408,9 @@ bool certifiedMotion(const ModelImpl& m, WsImpl& w, const Eigen::Ref<const VecX>
         res.last_valid = certifiedPrefix(w);
         return false;
       }
-      if (s > 0.0) {
+      // d > keep + need(cap) means the pair's radius exceeds cap = min(h, radius): it can neither
+      // lower the radius found so far nor bring it below h, so its radius is not computed.
+      if (s > 0.0 && d <= keep + need) {
         // Largest tau with min(s tau, A tau + C tau^2) <= D: the larger of the two roots.
         const double D = d - keep;
         const double quad = C > 0.0 ? 2.0 * D / (A + std::sqrt(A * A + 4.0 * C * D))
