@@ -687,7 +687,7 @@ VerifiedCsv verifyTrajectoryFile(const Scene& scene, const CollisionModel& model
                                                     creq.g_world);
       carried = d.get();
       dynamics = std::move(d);
-      opt.collision.object = creq.carriers.front().rigid;  // as planCooperative
+      opt.collision.object = objectPlacedByCarrier(creq.carriers);  // as planCooperative
     } else {
       dynamics = std::make_unique<NewtonEulerDynamics>(model, scenePayloads(scene, model));
     }

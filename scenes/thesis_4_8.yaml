@@ -25,6 +25,12 @@ object:
   carried_by:
     - {robot: arm1, grasp: p1, type: ball}
     - {robot: arm2, grasp: p2, type: ball}
+# The thesis's arms and bar are lines in one plane (x = 0): in that idealisation the bar crosses
+# arm 1's upper arm at the goal. Real arms sit beside the bar, so bar-arm contacts are allowed
+# (the bar is otherwise in the collision checks, at its planned pose).
+allowed_collisions:
+  - [bar, arm1]
+  - [bar, arm2]
 task:
   start: {arm1: [0.507766, 1.576467], arm2: [1.430702, -0.794176]}
   object:

@@ -156,9 +156,9 @@ TEST(Cooperative, TwoPumasCarryTheBarOverTheWall) {
   EXPECT_LT(wrenchResidual(model, req, res), 1e-9);
 }
 
-// A ball first grasp leaves the object out of the collision checks, so with obstacles in the
-// scene the request is refused instead of planned blind to the object's contacts.
-TEST(Cooperative, BallFirstGraspWithObstaclesIsRefused) {
+// With ball grasps only, verification cannot move the object with a carrier, so with obstacles
+// in the scene the request is refused instead of verified blind to the object's contacts.
+TEST(Cooperative, BallGraspsOnlyWithObstaclesAreRefused) {
   std::ifstream in(std::string(COPLAN_SOURCE_DIR) + "/scenes/thesis_4_8.yaml");
   std::stringstream text;
   text << in.rdbuf();

@@ -790,6 +790,10 @@ bool checkImpl(const ModelImpl& m, WsImpl& w, const Eigen::Ref<const VecX>& q, c
                CollisionResult& res) {
   res.clear();
   updatePoses(m, w, q);
+  if (req.object_pose && m.object >= 0) {  // CollisionRequest::object_pose: the object placed by the caller
+    w.T_world_element[m.object] = *req.object_pose;
+    w.bound_centres[m.object] = *req.object_pose * m.elements[m.object].bound.center;
+  }
   if (req.level == CheckLevel::Broadphase) {
     broadphaseCollide(m, w, req, res);
     if (res.in_collision) res.closest = res.pairs.front();
@@ -1794,6 +1798,8 @@ bool shapesCollide(const Shape& a, const Pose& T_world_a, const Shape& b, const 
 
 bool checkMotion(const CollisionModel& model, CollisionWorkspace& ws, const Eigen::Ref<const VecX>& qa,
                  const Eigen::Ref<const VecX>& qb, const MotionRequest& request, MotionResult& result) {
+  if (request.collision.object_pose)
+    throw std::invalid_argument("checkMotion: CollisionRequest::object_pose is for single-state queries (checkCollision)");
   const ModelImpl& m = model.impl();
   WsImpl& w = ws.impl();
   result.valid = false;

@@ -86,14 +86,21 @@ class SceneParser : public detail::YamlReader {
         c.name = o.name;
         c.shapes = o.shapes;
         c.spheres = o.spheres;
-        c.robot = o.carried_by;
+        // The collision model moves the object with the first carrier that holds it rigidly
+        // (its tool then fixes the object's pose; a ball grasp does not), else the first one;
+        // cooperative planning also places it at its planned pose (CollisionRequest::object_pose).
+        std::size_t holder = 0;
+        while (holder < o.carriers.size() && !o.carriers[holder].rigid) ++holder;
+        if (holder == o.carriers.size()) holder = 0;
+        c.robot = o.carriers.empty() ? o.carried_by : o.carriers[holder].robot;
+        const std::string& grasp = o.carriers.empty() ? o.grasp : o.carriers[holder].grasp;
         for (const auto& [gname, T] : o.grasps)
-          if (gname == o.grasp) c.T_object_grasp = T;
+          if (gname == grasp) c.T_object_grasp = T;
         s.collision.object = c;
         // The other carriers' last bodies hold the object too (closed chain): allowed contact.
-        for (std::size_t k = 1; k < o.carriers.size(); ++k)
+        for (std::size_t k = 0; k < o.carriers.size(); ++k)
           for (const RobotInstance& r : s.collision.robots)
-            if (r.name == o.carriers[k].robot && !r.geometry.bodies.empty()) {
+            if (k != holder && r.name == o.carriers[k].robot && !r.geometry.bodies.empty()) {
               const std::size_t j = r.geometry.bodies.size() - 1;
               const std::string& bn = r.geometry.bodies[j].name;
               s.collision.allowed_pairs.emplace_back(o.name, r.name + "/" + (bn.empty() ? "link" + std::to_string(j) : bn));

@@ -29,6 +29,10 @@ namespace coplan::planner {
 
 const char* toString(ObjectSpace s) { return s == ObjectSpace::SE2 ? "SE2" : "SE3"; }
 
+bool objectPlacedByCarrier(const std::vector<CooperativeCarrier>& carriers) {
+  return std::any_of(carriers.begin(), carriers.end(), [](const CooperativeCarrier& c) { return c.rigid; });
+}
+
 void CooperativeRequest::validate(const CollisionModel& model) const {
   if (carriers.size() < 2) throw std::invalid_argument("cooperative: expected at least 2 carriers");
   for (std::size_t k = 0; k < carriers.size(); ++k) {
@@ -107,12 +111,95 @@ struct CarrierSolver {
   int offset = 0;
   bool planar = false;
   bool rigid = true;
+  /// More joints than grasp constraints (a 7-axis arm with a rigid grasp, a 6-axis arm with a
+  /// ball grasp): IK by continuation with a posture objective (solveRedundant).
+  bool redundant = false;
   Pose T_object_grasp = Pose::Identity();
   std::unique_ptr<KinematicsWorkspace> kws;
+  // solveRedundant: posture reference (the start joints), joint scaling, scratch.
+  struct Scratch {
+    Scratch(int n, int m) : J6(6, n), Ju(m, n), A(m, m), e(m), z(n), du(n), dq(n), ldlt(m) {}
+    Jacobian J6;
+    MatX Ju, A;
+    VecX e, z, du, dq;
+    Eigen::LDLT<MatX> ldlt;
+  };
+  VecX q_ref, scale;
+  std::unique_ptr<Scratch> scratch;
+
+  void setupRedundancy(const VecX& q_start) {
+    q_ref = q_start;
+    scale = (model->upperLimits() - model->lowerLimits()).cwiseMax(1e-3);
+    scratch = std::make_unique<Scratch>(model->dof(), rigid ? 6 : 3);
+  }
+
+  /// Grasp error at q (position m; orientation rad for rigid grasps), leaves kws at q.
+  void graspError(const Pose& target, const VecX& q) const {
+    VecX& e = scratch->e;
+    forwardKinematics(*model, *kws, q);
+    const Pose T = framePose(*model, *kws, kws->toolFrame(), Expressed::World);
+    e.head<3>() = target.translation() - T.translation();
+    if (rigid) e.tail<3>() = rotationError(T.linear(), target.linear());
+  }
+
+  /// Redundancy resolution (docs/cooperative.md §Redundant carriers): the solution of a grasp
+  /// pose is q*(x) = argmin |S^-1 (q - q_ref)| subject to grasp(q) = x, S = diag(joint ranges),
+  /// q_ref = the start joints, reached by Gauss-Newton from `seed`:
+  ///   du = J_u# e + (I - J_u# J_u)(u_ref - u),  u = S^-1 q,  J_u = J S,
+  /// J_u# the damped pseudo-inverse J_u^T (J_u J_u^T + lambda^2 I)^-1 (lambda^2 = 1e-12), steps
+  /// capped at `max_step` rad; converged when the grasp error is below 1e-11 (m, rad) and the
+  /// null-space step below 1e-9 (a stationary point of the posture objective), then two pure
+  /// task steps polish the closure. Deterministic: a function of (target, seed); from a nearby
+  /// seed on the same branch it returns the continuation of the seed's solution.
+  bool solveRedundant(const Pose& target, const VecX& seed, VecX& q, int max_iterations, double max_step) const {
+    const int m = rigid ? 6 : 3;
+    Scratch& w = *scratch;
+    Jacobian& J6 = w.J6;
+    MatX &Ju = w.Ju, &A = w.A;
+    VecX &e = w.e, &z = w.z, &du = w.du, &dq = w.dq;
+    Eigen::LDLT<MatX>& ldlt = w.ldlt;
+    q = seed;
+    for (int it = 0; it < max_iterations; ++it) {
+      graspError(target, q);
+      frameJacobian(*model, *kws, kws->toolFrame(), Expressed::World, J6);
+      Ju.noalias() = J6.topRows(m) * scale.asDiagonal();
+      A.noalias() = Ju * Ju.transpose();
+      A.diagonal().array() += 1e-12;
+      ldlt.compute(A);
+      z = (q_ref - q).cwiseQuotient(scale);
+      du.noalias() = Ju.transpose() * ldlt.solve(e - Ju * z);
+      du += z;  // J#e + (I - J#J) z
+      dq = du.cwiseProduct(scale);
+      const double big = dq.cwiseAbs().maxCoeff();
+      if (!std::isfinite(big)) return false;
+      const bool task_done = e.head<3>().norm() < 1e-11 && (m == 3 || e.tail<3>().norm() < 1e-11);
+      if (task_done && big < 1e-9) {
+        for (int k = 0; k < 2; ++k) {  // polish: pure task steps (no null-space motion)
+          du.noalias() = Ju.transpose() * ldlt.solve(e);
+          q += du.cwiseProduct(scale);
+          graspError(target, q);
+          frameJacobian(*model, *kws, kws->toolFrame(), Expressed::World, J6);
+          Ju.noalias() = J6.topRows(m) * scale.asDiagonal();
+          A.noalias() = Ju * Ju.transpose();
+          A.diagonal().array() += 1e-12;
+          ldlt.compute(A);
+        }
+        return e.head<3>().norm() < 1e-10 && (m == 3 || e.tail<3>().norm() < 1e-10);
+      }
+      if (big > max_step) dq *= max_step / big;
+      q += dq;
+    }
+    return false;
+  }
 
   /// IK of the grasp at object pose T seeded at `seed`; false when unreachable or off limits.
-  bool solve(const Pose& T_world_object, const VecX& seed, VecX& q, int restarts) const {
+  /// `continuation`: the seed is the solution of a nearby pose (tracking), else a far seed.
+  bool solve(const Pose& T_world_object, const VecX& seed, VecX& q, int restarts, bool continuation = false) const {
     const Pose target = T_world_object * T_object_grasp;
+    if (redundant) {
+      if (!solveRedundant(target, seed, q, continuation ? 50 : 300, continuation ? 0.1 : 0.2)) return false;
+      return withinLimits(*model, q, 1e-9);
+    }
     IkResult r;
     if (planar) {
       r = planarIk(*model, target.translation(), seed);
@@ -154,6 +241,7 @@ struct Checker {
   Pose T_ref_object = Pose::Identity();
   long checks = 0;
   std::string last_robot, last_reason;
+  Pose T_object_now = Pose::Identity();  // the pose of the current state check (creq.object_pose)
 
   Checker(const CollisionModel& m, const CooperativeRequest& r) : model(m), req(r), cws(m) {
     for (const CooperativeCarrier& c : r.carriers) {
@@ -164,22 +252,26 @@ struct Checker {
       s.rigid = c.rigid;
       s.T_object_grasp = c.T_object_grasp;
       s.kws = std::make_unique<KinematicsWorkspace>(*s.model);
+      s.redundant = !s.planar && s.model->dof() > (c.rigid ? 6 : 3);
+      if (s.redundant) s.setupRedundancy(r.start.segment(s.offset, s.model->dof()));
       solvers.push_back(std::move(s));
     }
-    // The collision model places the object from the first carrier's tool: exact only for a
-    // rigid first grasp (docs/cooperative.md), so a ball first grasp leaves the object out.
-    creq.object = r.carriers.front().rigid;
+    // The object is in every state check, at its planned pose (CollisionRequest::object_pose),
+    // whatever the grasps. Verification moves it with the first rigid carrier (the scene's
+    // collision model does), which holds it there to within the IK closure.
+    creq.object = true;
+    creq.object_pose = &T_object_now;
     q_canon_seed = r.start;
   }
 
   /// IK of every carrier at object pose T, each seeded from `seed` (stacked); q receives the
   /// stacked solution (non-carriers keep seed). Then limits and collision.
-  bool valid(const Pose& T_world_object, const VecX& seed, VecX& q, int restarts = 3) {
+  bool valid(const Pose& T_world_object, const VecX& seed, VecX& q, int restarts = 3, bool continuation = false) {
     ++checks;
     q = seed;
     for (const CarrierSolver& s : solvers) {
       VecX qi;
-      if (!s.solve(T_world_object, seed.segment(s.offset, s.model->dof()), qi, restarts)) {
+      if (!s.solve(T_world_object, seed.segment(s.offset, s.model->dof()), qi, restarts, continuation)) {
         last_robot = s.model->name;
         for (int i = 0; i < model.robotCount(); ++i)
           if (model.robotOffset(i) == s.offset) last_robot = model.robotName(i);
@@ -189,6 +281,7 @@ struct Checker {
       q.segment(s.offset, s.model->dof()) = qi;
     }
     CollisionResult cr;
+    T_object_now = T_world_object;
     if (checkCollision(model, cws, q, creq, cr)) {
       last_robot.clear();
       last_reason = "collision " + model.elementName(cr.pairs.empty() ? cr.closest.a : cr.pairs[0].a) + " - " +
@@ -199,25 +292,45 @@ struct Checker {
   }
 
   /// Tracks the straight reference motion A → B from joints qa: IK seeded by the previous
-  /// step, steps of req.step (m) and 2 req.step (rad); each step valid and within
-  /// max_joint_step of the previous. qb receives the joints at B.
+  /// step (continuation), steps of at most req.step (m) and 2 req.step (rad); each step valid
+  /// and within max_joint_step of the previous, a larger step being halved (up to 6 times, so
+  /// down to 1/64 of it) before it counts as a branch change. qb receives the joints at B.
   bool track(const Pose& A, const Pose& B, const VecX& qa, VecX& qb) {
     const Vec3 dp = B.translation() - A.translation();
     const Eigen::Quaterniond r0(A.linear()), r1(B.linear());
     const double ang = r0.angularDistance(r1);
     const int n = std::max(1, static_cast<int>(std::ceil(std::max(dp.norm() / req.step, ang / (2 * req.step)))));
-    VecX q = qa, qn;
+    VecX q = qa;
     for (int i = 1; i <= n; ++i) {
-      const Pose T = interpolate(A.translation(), dp, r0, r1, static_cast<double>(i) / n) * T_ref_object;
-      if (!valid(T, q, qn, 0)) return false;
-      if ((qn - q).cwiseAbs().maxCoeff() > req.max_joint_step) {
-        last_reason = "inverse kinematics changes branch";
+      if (!trackStep(A.translation(), dp, r0, r1, static_cast<double>(i - 1) / n, static_cast<double>(i) / n, q, 0))
         return false;
-      }
-      q = qn;
     }
     qb = q;
     return true;
+  }
+
+  /// One continuation step s0 → s1 of the straight reference motion, from q (solution at s0,
+  /// replaced by the solution at s1); halves the step when the joints jump.
+  bool trackStep(const Vec3& p0, const Vec3& dp, const Eigen::Quaterniond& r0, const Eigen::Quaterniond& r1, double s0,
+                 double s1, VecX& q, int depth) {
+    VecX qn;
+    const Pose T = interpolate(p0, dp, r0, r1, s1) * T_ref_object;
+    const bool ok = valid(T, q, qn, 0, true);
+    if (ok && (qn - q).cwiseAbs().maxCoeff() <= req.max_joint_step) {
+      q = qn;
+      return true;
+    }
+    if (depth < 6 && (ok || last_robot.empty() == false)) {
+      const double sm = 0.5 * (s0 + s1);
+      VecX qm = q;
+      if (trackStep(p0, dp, r0, r1, s0, sm, qm, depth + 1) && trackStep(p0, dp, r0, r1, sm, s1, qm, depth + 1)) {
+        q = qm;
+        return true;
+      }
+      return false;
+    }
+    if (ok) last_reason = "inverse kinematics changes branch";
+    return false;
   }
 };
 
@@ -388,7 +501,7 @@ struct CooperativeBuilder {
       for (int k = 1; k <= g.count; ++k) {
         const double s = g.law.position(k * g.h);
         const Pose T = interpolate(g.p0, g.dp, g.r0, g.r1, s) * c.T_ref_object;
-        if (!c.valid(T, q, qn, 0)) return false;
+        if (!c.valid(T, q, qn, 0, true)) return false;
         if ((qn - q).cwiseAbs().maxCoeff() > req.max_joint_step) {
           c.last_reason = "inverse kinematics changes branch";
           return false;
@@ -599,7 +712,7 @@ CooperativeResult planCooperative(const CollisionModel& model, const Cooperative
     dyn.setScale(scale);
     VerifyOptions o = req.verify;
     o.check_collision = collision;
-    o.collision.object = c.creq.object;
+    o.collision.object = objectPlacedByCarrier(req.carriers);
     const TrajectorySampler sampler = [&](double t, Eigen::Ref<VecX> q, Eigen::Ref<VecX> qd, Eigen::Ref<VecX> qdd) {
       motion->evaluateJoints(t, scale, q, qd, qdd);
       dyn.setTime(t);
@@ -688,15 +801,14 @@ CooperativeRequest cooperativeRequestFromScene(const Scene& scene, const Collisi
       if (name == k.grasp) c.T_object_grasp = T;
     r.carriers.push_back(c);
   }
-  // The collision model places the object from the first carrier's tool, which a ball joint
-  // does not fix: with a ball first grasp the object is left out of the collision checks, so a
-  // scene with obstacles would be planned blind to the object's contacts. Refused.
-  if (!r.carriers.front().rigid && !scene.collision.obstacles.empty())
-    throw std::invalid_argument(scene.source + ": object '" + o.name + "': carried_by: the first carrier ('" +
-                                o.carriers.front().robot +
-                                "') has a ball grasp, so the object's collisions with the " +
+  // Verification moves the object with the first rigid carrier (the collision model's holder).
+  // With ball grasps only, no carrier's joints fix the object's orientation, so verification
+  // would be blind to the object's contacts between its checked states: with obstacles, refused.
+  if (!objectPlacedByCarrier(r.carriers) && !scene.collision.obstacles.empty())
+    throw std::invalid_argument(scene.source + ": object '" + o.name +
+                                "': carried_by: every grasp is a ball grasp, so the object's collisions with the " +
                                 std::to_string(scene.collision.obstacles.size()) +
-                                " obstacle(s) cannot be checked; list a rigid grasp first");
+                                " obstacle(s) cannot be verified between samples; make one grasp rigid");
   r.object = dynamics::RigidObject::fromScene(o);
   r.start = scene.start();
   if (ot.start) {
@@ -719,6 +831,9 @@ CooperativeRequest cooperativeRequestFromScene(const Scene& scene, const Collisi
   r.time_limit = p.time_limit;
   r.simplify = p.simplify;
   r.verify.sample_rate = scene.task.time_law.sample_rate;
+  // Knots at least as dense as the output samples (the splines between knots close the chain
+  // only approximately; at 1 kHz to ~1e-9 m, docs/cooperative.md).
+  r.knot_rate = std::max(r.knot_rate, r.verify.sample_rate);
   return r;
 }
 

@@ -105,6 +105,12 @@ struct CollisionRequest {
   bool distance = false;
   /// Security margin (m): pairs closer than this count as colliding (uses distance queries).
   double margin = 0.0;
+  /// checkCollision only: when set, the carried object is placed at this world pose
+  /// (W_T_object) instead of from its carrier's grasp point, e.g. the planned pose of an object
+  /// several robots carry (ball grasps do not fix it). Read at each query, so it may point at a
+  /// pose that changes between queries. checkMotion refuses it (its displacement bounds move
+  /// the object with its carrier). Ignored when the scene has no carried object.
+  const Pose* object_pose = nullptr;
 };
 
 struct ElementPair {

@@ -27,6 +27,10 @@ struct CooperativeCarrier {
   bool rigid = true;                      ///< false: ball joint (force only, position-only IK)
 };
 
+/// True when a carrier holds the object rigidly: the scene's collision model then moves the
+/// object with the first such carrier (verification's placement of the object).
+bool objectPlacedByCarrier(const std::vector<CooperativeCarrier>& carriers);
+
 enum class ObjectSpace { SE2, SE3 };
 const char* toString(ObjectSpace s);
 
