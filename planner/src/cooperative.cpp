@@ -261,6 +261,7 @@ struct Checker {
     // collision model does), which holds it there to within the IK closure.
     creq.object = true;
     creq.object_pose = &T_object_now;
+    creq.margin = r.planning_margin;
     q_canon_seed = r.start;
   }
 
@@ -696,6 +697,7 @@ CooperativeResult planCooperative(const CollisionModel& model, const Cooperative
   // Time law and knots.
   const auto t_law = std::chrono::steady_clock::now();
   auto motion = std::make_shared<CooperativeMotion>();
+  c.creq.margin = 0.0;  // the knots check contact; the planning margin kept their chords clear
   if (!CooperativeBuilder::build(req, c, refs, q_start, *motion)) {
     res.status = PipelineStatus::NoPath;
     res.message = "timed object path, between IK knots: " + (c.last_robot.empty() ? "" : "robot '" + c.last_robot + "' ") +

@@ -53,6 +53,10 @@ struct CooperativeRequest {
   double max_tilt = 0.5;       ///< rad, SE3 orientation samples within this of the start-goal slerp
   double step = 0.01;          ///< m (reference point) and 2 step rad: motion-check resolution
   double max_joint_step = 0.1;  ///< rad (m): larger IK jumps between neighbours break the branch
+  /// m: the planner's state checks (not verification) count pairs closer than this as
+  /// colliding, so that its discrete motion checks (every `step`) keep clear of contacts between
+  /// their states; 0 checks plain contact.
+  double planning_margin = 0.01;
   double knot_rate = 100.0;    ///< Hz, IK knots of the timed motion
   double closure_tolerance = 1e-4;  ///< m: start joints must hold the grasps this well
 
