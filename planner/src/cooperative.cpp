@@ -8,6 +8,7 @@
 #include <ompl/base/StateSampler.h>
 #include <ompl/base/spaces/SE2StateSpace.h>
 #include <ompl/base/spaces/SE3StateSpace.h>
+#include <ompl/geometric/PathGeometric.h>
 #include <ompl/geometric/SimpleSetup.h>
 #include <ompl/util/Console.h>
 #include <ompl/util/RandomNumbers.h>
@@ -570,220 +571,266 @@ void CooperativeDynamics::compute(int robot, const Eigen::Ref<const VecX>& q, co
 
 // ---- pipeline -----------------------------------------------------------------------------
 
+struct CooperativeProblem::Impl {
+  const CollisionModel& model;
+  CooperativeRequest req;
+  Checker c;
+  PoseMap map;
+  VecX q_start;
+  Pose T_ref_start = Pose::Identity(), T_ref_goal = Pose::Identity();
+  CooperativeResult setup_result;  // status Verified when ready
+  std::shared_ptr<og::SimpleSetup> ss;
+  std::chrono::steady_clock::time_point t_all;
+
+  Impl(const CollisionModel& m, const CooperativeRequest& r) : model(m), req(r), c(m, req) {
+    t_all = std::chrono::steady_clock::now();
+    CooperativeResult& res = setup_result;
+    res.status = PipelineStatus::Verified;
+    c.T_ref_object = makePose(Mat3::Identity(), req.reference).inverse();  // ref_T_object
+    T_ref_start = req.T_world_object_start * c.T_ref_object.inverse();
+    T_ref_goal = req.T_world_object_goal * c.T_ref_object.inverse();
+
+    // Start: the given joints must hold the grasps; their IK solution becomes the start.
+    const auto t_ik = std::chrono::steady_clock::now();
+    for (const CarrierSolver& s : c.solvers) {
+      const Pose target = req.T_world_object_start * s.T_object_grasp;
+      const Vec3 err = toolPose(*s.model, *s.kws, req.start.segment(s.offset, s.model->dof())).translation() -
+                       target.translation();
+      if (err.norm() > req.closure_tolerance) {
+        for (int i = 0; i < model.robotCount(); ++i)
+          if (model.robotOffset(i) == s.offset) res.robot = model.robotName(i);
+        res.status = PipelineStatus::InvalidStart;
+        res.message = "start: robot '" + res.robot + "' does not hold its grasp (" + std::to_string(err.norm()) + " m off)";
+        return;
+      }
+    }
+    if (!c.valid(req.T_world_object_start, req.start, q_start, 3)) {
+      res.status = PipelineStatus::InvalidStart;
+      res.robot = c.last_robot;
+      res.message = "start: " + (c.last_robot.empty() ? "" : "robot '" + c.last_robot + "' ") + c.last_reason;
+      return;
+    }
+    c.q_canon_seed = q_start;
+    // Goal: reported per robot (UnreachableGoal names the first robot that cannot reach).
+    VecX q_goal;
+    if (!c.valid(req.T_world_object_goal, q_start, q_goal, 20)) {
+      res.robot = c.last_robot;
+      res.status = c.last_robot.empty() ? PipelineStatus::InvalidGoal : PipelineStatus::UnreachableGoal;
+      res.message = "goal: " + (c.last_robot.empty() ? "" : "robot '" + c.last_robot + "' ") + c.last_reason;
+      return;
+    }
+    res.times.ik = since(t_ik);
+
+    // Space: SE2 when every carrier is a planar 2R arm in one plane.
+    map.T_ref_start = T_ref_start;
+    bool planar = true;
+    const Vec3 n0 = model.robot(req.carriers[0].robot).T_world_base.linear().col(2);
+    for (const CarrierSolver& s : c.solvers) {
+      const Pose& B = s.model->T_world_base;
+      planar = planar && s.planar && B.linear().col(2).cross(n0).norm() < 1e-9 &&
+               std::abs(n0.dot(B.translation() - T_ref_start.translation())) < 1e-6;
+    }
+    map.space = planar ? ObjectSpace::SE2 : ObjectSpace::SE3;
+    res.space = map.space;
+    if (planar) {
+      Mat3 R;
+      const Vec3 x = n0.unitOrthogonal();
+      R.col(0) = x, R.col(1) = n0.cross(x), R.col(2) = n0;
+      map.T_W_plane = makePose(R, T_ref_start.translation());
+    }
+
+    ob::StateSpacePtr space;
+    const double mg = req.bounds_margin;
+    if (planar) {
+      auto se2 = std::make_shared<ob::SE2StateSpace>();
+      const Pose G = map.T_W_plane.inverse() * T_ref_goal;
+      ob::RealVectorBounds b(2);
+      b.setLow(0, std::min(0.0, G.translation().x()) - mg), b.setHigh(0, std::max(0.0, G.translation().x()) + mg);
+      b.setLow(1, std::min(0.0, G.translation().y()) - mg), b.setHigh(1, std::max(0.0, G.translation().y()) + mg);
+      se2->setBounds(b);
+      space = se2;
+    } else {
+      auto se3 = std::make_shared<ob::SE3StateSpace>();
+      ob::RealVectorBounds b(3);
+      for (int a = 0; a < 3; ++a) {
+        b.setLow(a, std::min(T_ref_start.translation()[a], T_ref_goal.translation()[a]) - mg);
+        b.setHigh(a, std::max(T_ref_start.translation()[a], T_ref_goal.translation()[a]) + mg);
+      }
+      se3->setBounds(b);
+      const Eigen::Quaterniond r0(T_ref_start.linear()), r1(T_ref_goal.linear());
+      const double tilt = req.max_tilt;
+      se3->setStateSamplerAllocator(
+          [r0, r1, tilt](const ob::StateSpace* s) { return std::make_shared<TiltSampler>(s, r0, r1, tilt); });
+      space = se3;
+    }
+    ss = std::make_shared<og::SimpleSetup>(space);
+    const ob::SpaceInformationPtr si = ss->getSpaceInformation();
+    ss->setStateValidityChecker([this](const ob::State* s) {
+      VecX q;
+      return c.valid(map.toPose(s) * c.T_ref_object, c.q_canon_seed, q);
+    });
+    si->setMotionValidator(std::make_shared<CoopMotionValidator>(si, c, map));
+    ob::ScopedState<> start(space), goal(space);
+    map.fromPose(T_ref_start, start.get());
+    if (!map.fromPose(T_ref_goal, goal.get())) {
+      res.status = PipelineStatus::UnreachableGoal;
+      res.message = "goal: the object's goal pose leaves the planar arms' plane";
+      ss.reset();
+      return;
+    }
+    ss->setStartAndGoalStates(start, goal, 1e-9);
+  }
+
+  CooperativeResult finish(const og::PathGeometric& path, CooperativeResult res) {
+    std::vector<Pose> refs;
+    for (std::size_t i = 0; i < path.getStateCount(); ++i) refs.push_back(map.toPose(path.getState(i)));
+    refs.front() = T_ref_start;
+    refs.back() = T_ref_goal;
+
+    // Time law and knots.
+    const auto t_law = std::chrono::steady_clock::now();
+    auto motion = std::make_shared<CooperativeMotion>();
+    const double margin = c.creq.margin;
+    c.creq.margin = 0.0;  // the knots check contact; the planning margin kept their chords clear
+    const bool built = CooperativeBuilder::build(req, c, refs, q_start, *motion);
+    c.creq.margin = margin;
+    if (!built) {
+      res.status = PipelineStatus::NoPath;
+      res.message = "timed object path, between IK knots: " +
+                    (c.last_robot.empty() ? "" : "robot '" + c.last_robot + "' ") + c.last_reason;
+      return res;
+    }
+    res.motion = motion;
+    res.times.time_law = since(t_law);
+    res.validity_checks = c.checks;
+
+    // Verification and retiming by uniform time scaling (bisection on s; collision once, at the end).
+    CooperativeDynamics dyn(model, req, motion);
+    auto verifyAt = [&](double scale, bool collision) {
+      dyn.setScale(scale);
+      VerifyOptions o = req.verify;
+      o.check_collision = collision;
+      o.collision.object = objectPlacedByCarrier(req.carriers);
+      const TrajectorySampler sampler = [&](double t, Eigen::Ref<VecX> q, Eigen::Ref<VecX> qd, Eigen::Ref<VecX> qdd) {
+        motion->evaluateJoints(t, scale, q, qd, qdd);
+        dyn.setTime(t);
+      };
+      return verify(model, &dyn, sampler, motion->duration(scale), o);
+    };
+    const auto t_ver = std::chrono::steady_clock::now();
+    VerificationReport rep = verifyAt(1.0, true);
+    res.times.verification = since(t_ver);
+    double scale = 1.0;
+    const auto t_ret = std::chrono::steady_clock::now();
+    if (!rep.verified() && req.retime) {
+      const bool timeable = rep.count(Verdict::Collision) == 0 && rep.count(Verdict::PositionLimit) == 0;
+      if (!timeable) {
+        res.retime_status = RetimeStatus::NotRetimable;
+      } else {
+        const double max_scale = req.retime_options.max_scale;
+        double lo = 1.0, hi = std::min(2.0, max_scale);
+        bool passed = false;
+        for (;;) {  // doubling up to max_scale, which is itself tried
+          if ((passed = verifyAt(hi, false).verified()) || hi >= max_scale) break;
+          lo = hi;
+          hi = std::min(2.0 * hi, max_scale);
+        }
+        if (!passed) {
+          res.retime_status = RetimeStatus::Infeasible;
+        } else {
+          while ((hi - lo) / hi > req.retime_options.tolerance) {
+            const double mid = 0.5 * (lo + hi);
+            (verifyAt(mid, false).verified() ? hi : lo) = mid;
+          }
+          scale = hi;
+          rep = verifyAt(scale, true);
+          res.retime_status = rep.verified() ? RetimeStatus::Retimed : RetimeStatus::Infeasible;
+        }
+      }
+    }
+    res.times.retiming = since(t_ret);
+    res.retime_factor = scale;
+    dyn.setScale(scale);
+    // Object pose and grasp wrenches at the kept samples.
+    const auto ns = rep.samples.t.size();
+    res.grasp_wrench = MatX::Zero(6 * static_cast<Eigen::Index>(req.carriers.size()), static_cast<Eigen::Index>(ns));
+    std::optional<std::pair<double, dynamics::LoadStatus>> unproducible;  // first sample the grasps cannot carry
+    for (std::size_t i = 0; i < ns; ++i) {
+      dyn.setTime(rep.samples.t[i]);
+      res.object_pose.push_back(dyn.objectPose());
+      if (dyn.split().status != dynamics::LoadStatus::Ok) {
+        if (!unproducible) unproducible = std::make_pair(rep.samples.t[i], dyn.split().status);
+        continue;
+      }
+      for (std::size_t k = 0; k < req.carriers.size(); ++k) {
+        const auto r = static_cast<Eigen::Index>(6 * k), col = static_cast<Eigen::Index>(i);
+        res.grasp_wrench.block<3, 1>(r, col) = dyn.split().grasp[k].f;
+        res.grasp_wrench.block<3, 1>(r + 3, col) = dyn.split().grasp[k].m;
+      }
+    }
+    res.status = rep.verified() ? PipelineStatus::Verified : PipelineStatus::InfeasibleAfterRetiming;
+    if (!rep.verified() && rep.first_violation)
+      res.message = std::string(toString(rep.first_violation->kind)) + " at t = " + num(rep.first_violation->time) +
+                    " s: " + rep.first_violation->name;
+    // Torques were computed without the object where the grasps cannot produce its wrench: such a
+    // trajectory is not executable, whatever the verification says (SPEC §4).
+    if (unproducible) {
+      res.status = PipelineStatus::InfeasibleAfterRetiming;
+      res.message = "the grasps cannot produce the object's wrench at t = " + num(unproducible->first) +
+                    " s (load distribution " + dynamics::toString(unproducible->second) + ")";
+    }
+    res.report = std::move(rep);
+    return res;
+  }
+};
+
+CooperativeProblem::CooperativeProblem(const CollisionModel& model, const CooperativeRequest& request) {
+  request.validate(model);
+  impl_ = std::make_unique<Impl>(model, request);
+}
+CooperativeProblem::~CooperativeProblem() = default;
+bool CooperativeProblem::ready() const { return impl_->ss != nullptr && impl_->setup_result.status == PipelineStatus::Verified; }
+const CooperativeResult& CooperativeProblem::setupResult() const { return impl_->setup_result; }
+const std::shared_ptr<og::SimpleSetup>& CooperativeProblem::setup() const { return impl_->ss; }
+long CooperativeProblem::validityChecks() const { return impl_->c.checks; }
+void CooperativeProblem::resetCounts() { impl_->c.checks = 0; }
+CooperativeResult CooperativeProblem::finish(const og::PathGeometric& path) {
+  CooperativeResult res = impl_->setup_result;
+  res.status = PipelineStatus::NoPath;
+  return impl_->finish(path, std::move(res));
+}
+
 CooperativeResult planCooperative(const CollisionModel& model, const CooperativeRequest& req) {
   const auto t_all = std::chrono::steady_clock::now();
   req.validate(model);
-  CooperativeResult res;
-  Checker c(model, req);
-  c.T_ref_object = makePose(Mat3::Identity(), req.reference).inverse();  // ref_T_object
-  const Pose T_ref_start = req.T_world_object_start * c.T_ref_object.inverse();
-  const Pose T_ref_goal = req.T_world_object_goal * c.T_ref_object.inverse();
-
-  // Start: the given joints must hold the grasps; their IK solution becomes the start.
-  const auto t_ik = std::chrono::steady_clock::now();
-  VecX q_start;
-  for (const CarrierSolver& s : c.solvers) {
-    const Pose target = req.T_world_object_start * s.T_object_grasp;
-    const Vec3 err = toolPose(*s.model, *s.kws, req.start.segment(s.offset, s.model->dof())).translation() -
-                     target.translation();
-    if (err.norm() > req.closure_tolerance) {
-      for (int i = 0; i < model.robotCount(); ++i)
-        if (model.robotOffset(i) == s.offset) res.robot = model.robotName(i);
-      res.status = PipelineStatus::InvalidStart;
-      res.message = "start: robot '" + res.robot + "' does not hold its grasp (" + std::to_string(err.norm()) + " m off)";
-      return res;
-    }
-  }
-  if (!c.valid(req.T_world_object_start, req.start, q_start, 3)) {
-    res.status = PipelineStatus::InvalidStart;
-    res.robot = c.last_robot;
-    res.message = "start: " + (c.last_robot.empty() ? "" : "robot '" + c.last_robot + "' ") + c.last_reason;
-    return res;
-  }
-  c.q_canon_seed = q_start;
-  // Goal: reported per robot (UnreachableGoal names the first robot that cannot reach).
-  VecX q_goal;
-  if (!c.valid(req.T_world_object_goal, q_start, q_goal, 20)) {
-    res.robot = c.last_robot;
-    res.status = c.last_robot.empty() ? PipelineStatus::InvalidGoal : PipelineStatus::UnreachableGoal;
-    res.message = "goal: " + (c.last_robot.empty() ? "" : "robot '" + c.last_robot + "' ") + c.last_reason;
-    return res;
-  }
-  res.times.ik = since(t_ik);
-
-  // Space: SE2 when every carrier is a planar 2R arm in one plane.
-  PoseMap map;
-  map.T_ref_start = T_ref_start;
-  bool planar = true;
-  const Vec3 n0 = model.robot(req.carriers[0].robot).T_world_base.linear().col(2);
-  for (const CarrierSolver& s : c.solvers) {
-    const Pose& B = s.model->T_world_base;
-    planar = planar && s.planar && B.linear().col(2).cross(n0).norm() < 1e-9 &&
-             std::abs(n0.dot(B.translation() - T_ref_start.translation())) < 1e-6;
-  }
-  map.space = planar ? ObjectSpace::SE2 : ObjectSpace::SE3;
-  res.space = map.space;
-  if (planar) {
-    Mat3 R;
-    const Vec3 x = n0.unitOrthogonal();
-    R.col(0) = x, R.col(1) = n0.cross(x), R.col(2) = n0;
-    map.T_W_plane = makePose(R, T_ref_start.translation());
-  }
-
-  ob::StateSpacePtr space;
-  const double mg = req.bounds_margin;
-  if (planar) {
-    auto se2 = std::make_shared<ob::SE2StateSpace>();
-    const Pose G = map.T_W_plane.inverse() * T_ref_goal;
-    ob::RealVectorBounds b(2);
-    b.setLow(0, std::min(0.0, G.translation().x()) - mg), b.setHigh(0, std::max(0.0, G.translation().x()) + mg);
-    b.setLow(1, std::min(0.0, G.translation().y()) - mg), b.setHigh(1, std::max(0.0, G.translation().y()) + mg);
-    se2->setBounds(b);
-    space = se2;
-  } else {
-    auto se3 = std::make_shared<ob::SE3StateSpace>();
-    ob::RealVectorBounds b(3);
-    for (int a = 0; a < 3; ++a) {
-      b.setLow(a, std::min(T_ref_start.translation()[a], T_ref_goal.translation()[a]) - mg);
-      b.setHigh(a, std::max(T_ref_start.translation()[a], T_ref_goal.translation()[a]) + mg);
-    }
-    se3->setBounds(b);
-    const Eigen::Quaterniond r0(T_ref_start.linear()), r1(T_ref_goal.linear());
-    const double tilt = req.max_tilt;
-    se3->setStateSamplerAllocator(
-        [r0, r1, tilt](const ob::StateSpace* s) { return std::make_shared<TiltSampler>(s, r0, r1, tilt); });
-    space = se3;
-  }
   const ompl::msg::LogLevel level = ompl::msg::getLogLevel();
   ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
+  struct Restore {
+    ompl::msg::LogLevel l;
+    ~Restore() { ompl::msg::setLogLevel(l); }
+  } restore{level};
   if (req.seed != 0) ompl::RNG::setSeed(req.seed);  // before any OMPL object of this query (docs/planning.md §Seeds)
-  og::SimpleSetup ss(space);
-  const ob::SpaceInformationPtr si = ss.getSpaceInformation();
-  ss.setStateValidityChecker([&](const ob::State* s) {
-    VecX q;
-    return c.valid(map.toPose(s) * c.T_ref_object, c.q_canon_seed, q);
-  });
-  si->setMotionValidator(std::make_shared<CoopMotionValidator>(si, c, map));
-  ob::ScopedState<> start(space), goal(space);
-  map.fromPose(T_ref_start, start.get());
-  if (!map.fromPose(T_ref_goal, goal.get())) {
-    ompl::msg::setLogLevel(level);
-    res.status = PipelineStatus::UnreachableGoal;
-    res.message = "goal: the object's goal pose leaves the planar arms' plane";
-    return res;
-  }
-  ss.setStartAndGoalStates(start, goal, 1e-9);
-  ss.setPlanner(makeOmplPlanner(req.planner, si, req.params));
+  CooperativeProblem problem(model, req);
+  CooperativeResult res = problem.setupResult();
+  if (!problem.ready()) return res;
+  og::SimpleSetup& ss = *problem.setup();
+  ss.setPlanner(makeOmplPlanner(req.planner, ss.getSpaceInformation(), req.params));
   ss.setup();
   const auto t_plan = std::chrono::steady_clock::now();
   const ob::PlannerStatus st = ss.solve(req.time_limit);
   res.times.plan = since(t_plan);
   if (st != ob::PlannerStatus::EXACT_SOLUTION) {
-    ompl::msg::setLogLevel(level);
     res.status = PipelineStatus::NoPath;
     res.message = "no object path within " + std::to_string(req.time_limit) + " s";
-    res.validity_checks = c.checks;
+    res.validity_checks = problem.validityChecks();
     return res;
   }
   const auto t_simp = std::chrono::steady_clock::now();
   if (req.simplify) ss.simplifySolution();
-  ompl::msg::setLogLevel(level);
   res.times.simplify = since(t_simp);
-  std::vector<Pose> refs;
-  for (const ob::State* s : ss.getSolutionPath().getStates()) refs.push_back(map.toPose(s));
-  refs.front() = T_ref_start;
-  refs.back() = T_ref_goal;
-
-  // Time law and knots.
-  const auto t_law = std::chrono::steady_clock::now();
-  auto motion = std::make_shared<CooperativeMotion>();
-  c.creq.margin = 0.0;  // the knots check contact; the planning margin kept their chords clear
-  if (!CooperativeBuilder::build(req, c, refs, q_start, *motion)) {
-    res.status = PipelineStatus::NoPath;
-    res.message = "timed object path, between IK knots: " + (c.last_robot.empty() ? "" : "robot '" + c.last_robot + "' ") +
-                  c.last_reason;
-    return res;
-  }
-  res.motion = motion;
-  res.times.time_law = since(t_law);
-  res.validity_checks = c.checks;
-
-  // Verification and retiming by uniform time scaling (bisection on s; collision once, at the end).
-  CooperativeDynamics dyn(model, req, motion);
-  auto verifyAt = [&](double scale, bool collision) {
-    dyn.setScale(scale);
-    VerifyOptions o = req.verify;
-    o.check_collision = collision;
-    o.collision.object = objectPlacedByCarrier(req.carriers);
-    const TrajectorySampler sampler = [&](double t, Eigen::Ref<VecX> q, Eigen::Ref<VecX> qd, Eigen::Ref<VecX> qdd) {
-      motion->evaluateJoints(t, scale, q, qd, qdd);
-      dyn.setTime(t);
-    };
-    return verify(model, &dyn, sampler, motion->duration(scale), o);
-  };
-  const auto t_ver = std::chrono::steady_clock::now();
-  VerificationReport rep = verifyAt(1.0, true);
-  res.times.verification = since(t_ver);
-  double scale = 1.0;
-  const auto t_ret = std::chrono::steady_clock::now();
-  if (!rep.verified() && req.retime) {
-    const bool timeable = rep.count(Verdict::Collision) == 0 && rep.count(Verdict::PositionLimit) == 0;
-    if (!timeable) {
-      res.retime_status = RetimeStatus::NotRetimable;
-    } else {
-      const double max_scale = req.retime_options.max_scale;
-      double lo = 1.0, hi = std::min(2.0, max_scale);
-      bool passed = false;
-      for (;;) {  // doubling up to max_scale, which is itself tried
-        if ((passed = verifyAt(hi, false).verified()) || hi >= max_scale) break;
-        lo = hi;
-        hi = std::min(2.0 * hi, max_scale);
-      }
-      if (!passed) {
-        res.retime_status = RetimeStatus::Infeasible;
-      } else {
-        while ((hi - lo) / hi > req.retime_options.tolerance) {
-          const double mid = 0.5 * (lo + hi);
-          (verifyAt(mid, false).verified() ? hi : lo) = mid;
-        }
-        scale = hi;
-        rep = verifyAt(scale, true);
-        res.retime_status = rep.verified() ? RetimeStatus::Retimed : RetimeStatus::Infeasible;
-      }
-    }
-  }
-  res.times.retiming = since(t_ret);
-  res.retime_factor = scale;
-  dyn.setScale(scale);
-  // Object pose and grasp wrenches at the kept samples.
-  const auto ns = rep.samples.t.size();
-  res.grasp_wrench = MatX::Zero(6 * static_cast<Eigen::Index>(req.carriers.size()), static_cast<Eigen::Index>(ns));
-  std::optional<std::pair<double, dynamics::LoadStatus>> unproducible;  // first sample the grasps cannot carry
-  for (std::size_t i = 0; i < ns; ++i) {
-    dyn.setTime(rep.samples.t[i]);
-    res.object_pose.push_back(dyn.objectPose());
-    if (dyn.split().status != dynamics::LoadStatus::Ok) {
-      if (!unproducible) unproducible = std::make_pair(rep.samples.t[i], dyn.split().status);
-      continue;
-    }
-    for (std::size_t k = 0; k < req.carriers.size(); ++k) {
-      const auto r = static_cast<Eigen::Index>(6 * k), col = static_cast<Eigen::Index>(i);
-      res.grasp_wrench.block<3, 1>(r, col) = dyn.split().grasp[k].f;
-      res.grasp_wrench.block<3, 1>(r + 3, col) = dyn.split().grasp[k].m;
-    }
-  }
-  res.status = rep.verified() ? PipelineStatus::Verified : PipelineStatus::InfeasibleAfterRetiming;
-  if (!rep.verified() && rep.first_violation)
-    res.message = std::string(toString(rep.first_violation->kind)) + " at t = " + num(rep.first_violation->time) +
-                  " s: " + rep.first_violation->name;
-  // Torques were computed without the object where the grasps cannot produce its wrench: such a
-  // trajectory is not executable, whatever the verification says (SPEC §4).
-  if (unproducible) {
-    res.status = PipelineStatus::InfeasibleAfterRetiming;
-    res.message = "the grasps cannot produce the object's wrench at t = " + num(unproducible->first) +
-                  " s (load distribution " + dynamics::toString(unproducible->second) + ")";
-  }
-  res.report = std::move(rep);
+  const StageTimes times = res.times;
+  res = problem.finish(ss.getSolutionPath());
+  res.times.ik = times.ik, res.times.plan = times.plan, res.times.simplify = times.simplify;
   res.times.total = since(t_all);
   return res;
 }

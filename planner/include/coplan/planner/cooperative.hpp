@@ -19,6 +19,11 @@
 #include "coplan/geometry/scene.hpp"
 #include "coplan/planner/pipeline.hpp"
 
+namespace ompl::geometric {
+class SimpleSetup;
+class PathGeometric;
+}  // namespace ompl::geometric
+
 namespace coplan::planner {
 
 struct CooperativeCarrier {
@@ -142,6 +147,33 @@ struct CooperativeResult {
   MatX grasp_wrench;
   long validity_checks = 0;
   StageTimes times;
+};
+
+/// The OMPL problem planCooperative solves (the object's pose space, its validity checker and
+/// branch-consistent motion validator), for tools that drive OMPL themselves (runBenchmark),
+/// and the rest of the pipeline for a path found on it. Keeps a reference to `model`. The
+/// constructor solves the start and goal IK: when they fail, ready() is false and
+/// setupResult() says why (InvalidStart, UnreachableGoal, InvalidGoal). Seed OMPL's RNG
+/// (ompl::RNG::setSeed) before constructing it for reproducible runs.
+class CooperativeProblem {
+ public:
+  /// Throws std::invalid_argument as planCooperative.
+  CooperativeProblem(const CollisionModel& model, const CooperativeRequest& request);
+  ~CooperativeProblem();
+  CooperativeProblem(const CooperativeProblem&) = delete;
+  CooperativeProblem& operator=(const CooperativeProblem&) = delete;
+  bool ready() const;
+  const CooperativeResult& setupResult() const;  ///< status Verified when ready (no path yet)
+  /// SimpleSetup with start and goal set, no planner (null when not ready).
+  const std::shared_ptr<ompl::geometric::SimpleSetup>& setup() const;
+  long validityChecks() const;  ///< IK + collision state checks since construction / resetCounts
+  void resetCounts();
+  /// Time law, IK knots, verification and retiming of a path of setup()'s space.
+  CooperativeResult finish(const ompl::geometric::PathGeometric& path);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
 };
 
 /// Runs plan → time law → IK knots → verification → retiming. Throws std::invalid_argument on
