@@ -1,5 +1,6 @@
 // ompl::tools::Benchmark runs with trajectory-level run properties (benchmark.hpp).
 #include "coplan/planner/benchmark.hpp"
+#include "coplan/planner/cooperative.hpp"
 #include "coplan/planner/scene_request.hpp"
 #include "ompl_common.hpp"
 
@@ -59,6 +60,140 @@ std::pair<std::string, std::map<std::string, std::string>> plannerSpec(const std
 }
 
 
+const std::vector<std::string>& runPropertyKeys();
+
+// A cooperative scene (several carriers): the object's pose-space problem of planCooperative
+// (CooperativeProblem) under ompl::tools::Benchmark; after each solved run the rest of its
+// pipeline (time law, IK knots, verification, retiming) and a re-check of the timed joint
+// motion (chords between states every 10 ms, the object with its rigid carrier).
+BenchmarkResult runCooperativeBenchmark(const Scene& scene, const CollisionModel& model, const std::string& experiment,
+                                        const std::string& family, int runs, const std::string& log_path,
+                                        const BenchmarkOptions& opt) {
+  BenchmarkResult result;
+  result.experiment = experiment;
+  CooperativeRequest req;
+  try {
+    req = cooperativeRequestFromScene(scene, model);
+  } catch (const std::invalid_argument& e) {
+    result.skipped = e.what();
+    return result;
+  }
+  req.planner = plannerSpec(opt.planners.front()).first;
+  req.time_limit = opt.time_limit;
+  req.simplify = opt.simplify;
+  req.verify = opt.verify;
+  req.knot_rate = std::max(req.knot_rate, req.verify.sample_rate);
+  req.retime = opt.retime;
+  detail::OmplLogScope quiet(opt.ompl_log);
+  if (opt.seed != 0) ompl::RNG::setSeed(opt.seed);
+  CooperativeProblem problem(model, req);
+  if (!problem.ready()) {
+    result.skipped = problem.setupResult().message;
+    return result;
+  }
+  og::SimpleSetup& ss = *problem.setup();
+  ompl::tools::Benchmark bench(ss, experiment);
+  bench.addExperimentParameter("family", "STRING", family.empty() ? "-" : family);
+  bench.addExperimentParameter("problem", "STRING", scene.source);
+  bench.addExperimentParameter("motion_check", "STRING", "cooperative");
+  bench.addExperimentParameter("clearance", "REAL", real(req.planning_margin));
+  for (const std::string& spec : opt.planners) {
+    const auto [name, params] = plannerSpec(spec);
+    bench.addPlanner(makeOmplPlanner(name, ss.getSpaceInformation(), params));
+  }
+  CollisionWorkspace ws(model);
+  MotionRequest ca, fine;
+  ca.resolution = MotionResolution::ConservativeAdvancement;
+  ca.collision.level = CheckLevel::Cascade;
+  ca.min_clearance = 5e-5;  // as runBenchmark
+  fine.resolution = MotionResolution::DisplacementBound;
+  fine.max_displacement = opt.clearance / opt.recheck_factor;
+  fine.collision.level = CheckLevel::Cascade;
+  ca.collision.object = fine.collision.object = objectPlacedByCarrier(req.carriers);
+  MotionResult mres;
+
+  const auto t0 = Clock::now();
+  const int total = runs * static_cast<int>(opt.planners.size());
+  int run_index = 0;
+  bench.setPreRunEvent([&](const ob::PlannerPtr&) { problem.resetCounts(); });
+  bench.setPostRunEvent([&](const ob::PlannerPtr& planner, ompl::tools::Benchmark::RunProperties& run) {
+    ++run_index;
+    for (const std::string& k : runPropertyKeys()) run[k] = "";  // NULL unless set below
+    BenchmarkRun br;
+    br.planner = planner->getName();
+    run["collision checks INTEGER"] = std::to_string(problem.validityChecks());
+    if (auto it = run.find("time REAL"); it != run.end()) br.time = std::atof(it->second.c_str());
+    const ob::ProblemDefinitionPtr pdef = ss.getProblemDefinition();
+    br.solved = pdef->hasExactSolution();
+    std::string status = "no path";
+    if (br.solved) {
+      const auto* path = pdef->getSolutionPath()->as<og::PathGeometric>();
+      run["path waypoints INTEGER"] = std::to_string(path->getStateCount());
+      status = "solved";
+      if (opt.trajectory) {
+        const auto tv = Clock::now();
+        const CooperativeResult res = problem.finish(*path);
+        br.verified = res.status == PipelineStatus::Verified;
+        if (res.motion) {
+          br.duration = res.motion->duration(res.retime_factor);
+          run["trajectory duration REAL"] = real(br.duration);
+          run["retime factor REAL"] = real(res.retime_factor);
+          run["peak torque ratio REAL"] = real(res.report.peakTorqueRatio());
+          run["peak velocity ratio REAL"] = real(res.report.peakVelocityRatio());
+          run["min clearance REAL"] = real(res.report.min_clearance);
+          run["verdict STRING"] = toString(res.report.verdict);
+        }
+        run["verified BOOLEAN"] = br.verified ? "1" : "0";
+        run["verification time REAL"] = real(since(tv));
+        status = br.verified ? "verified" : "not verified (" + res.message + ")";
+        if (res.retime_factor > 1.0) status += ", retimed x" + real(res.retime_factor);
+        if (opt.recheck && res.motion) {
+          const CooperativeMotion& m = *res.motion;
+          const int n = model.dof();
+          VecX qa(n), qb(n), qd(n), qdd(n);
+          const double T = m.duration(res.retime_factor);
+          const int steps = std::max(1, static_cast<int>(std::ceil(T / 0.01)));
+          long states = 0;
+          m.evaluateJoints(0.0, res.retime_factor, qa, qd, qdd);
+          for (int i = 1; i <= steps; ++i) {
+            m.evaluateJoints(T * i / steps, res.retime_factor, qb, qd, qdd);
+            checkMotion(model, ws, qa, qb, ca, mres);
+            states += mres.states_checked;
+            br.recheck_collision = br.recheck_collision || !mres.valid;
+            checkMotion(model, ws, qa, qb, fine, mres);
+            states += mres.states_checked;
+            br.fine_collision = br.fine_collision || !mres.valid;
+            qa = qb;
+          }
+          run["recheck collision BOOLEAN"] = br.recheck_collision ? "1" : "0";
+          run["recheck fine collision BOOLEAN"] = br.fine_collision ? "1" : "0";
+          run["recheck states INTEGER"] = std::to_string(states);
+        }
+      }
+      if (br.recheck_collision || br.fine_collision) status += ", RECHECK COLLISION";
+    }
+    result.runs.push_back(br);
+    if (opt.progress) {
+      char head[160];
+      std::snprintf(head, sizeof head, "%s: run %d/%d %s: %s in %.4g s", experiment.c_str(), run_index, total,
+                    br.planner.c_str(), br.solved ? "solved" : "failed", br.time);
+      char tail[64];
+      std::snprintf(tail, sizeof tail, "; elapsed %.1f s", since(t0));
+      opt.progress(std::string(head) + (br.solved ? ", " + status : "") + tail);
+    }
+  });
+  ompl::tools::Benchmark::Request breq(opt.time_limit, opt.memory_limit, static_cast<unsigned>(runs), 0.05,
+                                       /*displayProgress=*/false, /*saveConsoleOutput=*/false, opt.simplify);
+  bench.benchmark(breq);
+  if (!log_path.empty()) {
+    if (!bench.saveResultsToFile(log_path.c_str())) throw std::runtime_error(log_path + ": cannot write the OMPL log");
+    result.log_path = log_path;
+  }
+  return result;
+}
+
+const std::vector<std::string>& runPropertyKeys() { return benchmarkRunProperties(); }
+
 }  // namespace
 
 const std::vector<std::string>& benchmarkRunProperties() {
@@ -107,6 +242,7 @@ BenchmarkResult runBenchmark(const Scene& scene, const std::string& experiment, 
   BenchmarkResult result;
   result.experiment = experiment;
   const CollisionModel model(scene.collision, scene.source);
+  if (scene.cooperative()) return runCooperativeBenchmark(scene, model, experiment, family, runs, log_path, opt);
   const auto goal = scene.goalJoints();
   if (!goal) {
     result.skipped = "the task has no joint goal for every robot (pose goals are not benchmarked)";

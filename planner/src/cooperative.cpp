@@ -419,7 +419,7 @@ class CoopMotionValidator : public ob::MotionValidator {
   bool checkMotion(const ob::State* s1, const ob::State* s2, std::pair<ob::State*, double>& last) const override {
     const bool ok = checkMotion(s1, s2);
     if (!ok) {
-      si_->copyState(last.first, s1);
+      if (last.first) si_->copyState(last.first, s1);  // null from SpaceInformation::averageValidMotionLength
       last.second = 0.0;
     }
     return ok;
