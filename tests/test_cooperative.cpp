@@ -5,10 +5,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 #include <string>
 
+#include "coplan/planner/benchmark.hpp"
 #include "coplan/planner/cooperative.hpp"
 
 using namespace coplan;
@@ -173,4 +175,181 @@ TEST(Cooperative, BallGraspsOnlyWithObstaclesAreRefused) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("ball grasp"), std::string::npos) << e.what();
   }
+}
+
+// ---- issue 14: redundant carriers, the object in every collision check ----------------------
+
+namespace {
+
+struct TwoPandaPlan {
+  Scene scene;
+  CollisionModel model;
+  CooperativeRequest req;
+  CooperativeResult res;
+  explicit TwoPandaPlan(std::uint32_t seed)
+      : scene(loadScene(std::string(COPLAN_SOURCE_DIR) + "/scenes/two_panda_box.yaml")), model(scene.collision, scene.source) {
+    req = cooperativeRequestFromScene(scene, model);
+    req.seed = seed;
+    res = planCooperative(model, req);
+  }
+};
+
+const TwoPandaPlan& twoPandaPlan() {
+  static const TwoPandaPlan plan(1);
+  return plan;
+}
+
+}  // namespace
+
+// Two 7-axis Pandas (redundant carriers) carry the 2 kg box over the wall: planned in SE3,
+// verified at 1 kHz with the load split, the box rising above the wall.
+TEST(Cooperative, TwoPandasCarryTheBoxOverTheWall) {
+  const TwoPandaPlan& p = twoPandaPlan();
+  ASSERT_EQ(p.res.status, PipelineStatus::Verified) << p.res.message;
+  EXPECT_EQ(p.res.space, ObjectSpace::SE3);
+  ASSERT_TRUE(p.res.motion);
+  EXPECT_EQ(p.model.robot(0).dof(), 7);
+  EXPECT_GE(p.res.motion->segmentCount(), 2);
+  EXPECT_DOUBLE_EQ(p.res.report.check_rate, 1000.0);
+  double z_max = 0.0;
+  for (const Pose& T : p.res.object_pose) z_max = std::max(z_max, T.translation().z());
+  EXPECT_GT(z_max, 0.2 + 0.05);  // wall top + half the box's height
+  EXPECT_TRUE(p.res.report.verified());
+  EXPECT_GT(p.res.report.min_clearance, 0.0);
+  // Both carriers take weight: each grasp's vertical force is a good part of M g / 2.
+  const double Mg = 2.0 * 9.81;
+  for (int k = 0; k < 2; ++k)
+    for (Eigen::Index i = 0; i < p.res.grasp_wrench.cols(); i += 100) EXPECT_GT(p.res.grasp_wrench(6 * k + 2, i), 0.3 * Mg);
+}
+
+// The closed chain holds along the whole trajectory: at every 1 kHz sample both robots' grasp
+// frames (forward kinematics of the sampled joints) coincide with the object's grasp frames
+// (the planned object pose times object_T_grasp) to 1e-6 m and 1e-6 rad.
+TEST(Cooperative, TwoPandasClosedChainHoldsAtEverySample) {
+  const TwoPandaPlan& p = twoPandaPlan();
+  ASSERT_EQ(p.res.status, PipelineStatus::Verified) << p.res.message;
+  const Samples& s = p.res.report.samples;
+  ASSERT_GT(s.t.size(), 1000u);
+  ASSERT_EQ(p.res.object_pose.size(), s.t.size());
+  for (std::size_t i = 1; i < s.t.size(); ++i) ASSERT_LE(s.t[i] - s.t[i - 1], 1e-3 + 1e-12);
+  double worst_p = 0.0, worst_r = 0.0;
+  for (const CooperativeCarrier& c : p.req.carriers) {
+    const RobotModel& m = p.model.robot(c.robot);
+    KinematicsWorkspace kws(m);
+    const int off = p.model.robotOffset(c.robot);
+    for (std::size_t i = 0; i < s.t.size(); ++i) {
+      const VecX q = s.q.col(static_cast<Eigen::Index>(i)).segment(off, m.dof());
+      const Pose tool = toolPose(m, kws, q);
+      const Pose want = p.res.object_pose[i] * c.T_object_grasp;
+      worst_p = std::max(worst_p, (tool.translation() - want.translation()).norm());
+      worst_r = std::max(worst_r, Eigen::AngleAxisd(want.linear().transpose() * tool.linear()).angle());
+    }
+  }
+  std::printf("closure over %zu samples: max %.3g m, %.3g rad\n", s.t.size(), worst_p, worst_r);
+  EXPECT_LE(worst_p, 1e-6);
+  EXPECT_LE(worst_r, 1e-6);
+}
+
+// The grasp wrenches balance the object's Newton-Euler wrench at every sample, computed here
+// independently: f = M (a_G - g), m_G = I ω̇ + ω × I ω (I in world axes) of the planned object
+// motion, the grasp points taken from the robots' forward kinematics, moments moved to the CG.
+TEST(Cooperative, TwoPandasGraspWrenchesBalanceTheBoxAtEverySample) {
+  const TwoPandaPlan& p = twoPandaPlan();
+  ASSERT_EQ(p.res.status, PipelineStatus::Verified) << p.res.message;
+  const Samples& s = p.res.report.samples;
+  double worst = 0.0;
+  std::vector<KinematicsWorkspace> kws;
+  for (int r = 0; r < p.model.robotCount(); ++r) kws.emplace_back(p.model.robot(r));
+  for (std::size_t i = 0; i < s.t.size(); ++i) {
+    Pose T;
+    dynamics::ObjectMotion om;
+    p.res.motion->evaluateObject(s.t[i], p.res.retime_factor, T, om);
+    const Mat3 I = T.linear() * p.req.object.inertia_com * T.linear().transpose();
+    const Vec3 G = T * p.req.object.com;
+    const Vec3 f = p.req.object.mass * (om.a_com - p.req.g_world);
+    const Vec3 mG = I * om.wd + om.w.cross(I * om.w);
+    Vec3 fs = Vec3::Zero(), ms = Vec3::Zero();
+    for (std::size_t k = 0; k < p.req.carriers.size(); ++k) {
+      const CooperativeCarrier& c = p.req.carriers[k];
+      const RobotModel& m = p.model.robot(c.robot);
+      const VecX q = s.q.col(static_cast<Eigen::Index>(i)).segment(p.model.robotOffset(c.robot), m.dof());
+      const Vec3 P = toolPose(m, kws[static_cast<std::size_t>(c.robot)], q).translation();
+      const auto col = static_cast<Eigen::Index>(i), r = static_cast<Eigen::Index>(6 * k);
+      const Vec3 fk = p.res.grasp_wrench.block<3, 1>(r, col), mk = p.res.grasp_wrench.block<3, 1>(r + 3, col);
+      fs += fk;
+      ms += mk + (P - G).cross(fk);
+    }
+    worst = std::max(worst, std::max((fs - f).norm(), (ms - mG).norm()) / (1.0 + f.norm()));
+  }
+  std::printf("wrench balance over %zu samples: max relative residual %.3g\n", s.t.size(), worst);
+  EXPECT_LT(worst, 1e-6);
+  EXPECT_GT(s.t.size(), 1000u);
+}
+
+// CollisionRequest::object_pose places the carried object where the caller says (here: in the
+// wall), for state queries; checkMotion refuses it.
+TEST(Cooperative, CollisionRequestObjectPosePlacesTheObject) {
+  const TwoPandaPlan& p = twoPandaPlan();
+  CollisionWorkspace ws(p.model);
+  const VecX q0 = p.scene.start();
+  CollisionRequest req;
+  CollisionResult out;
+  EXPECT_FALSE(checkCollision(p.model, ws, q0, req, out));
+  const Pose in_wall = makePose(Mat3::Identity(), Vec3(0.0, 0.0, 0.15));
+  req.object_pose = &in_wall;
+  ASSERT_TRUE(checkCollision(p.model, ws, q0, req, out));
+  const std::string a = p.model.elementName(out.pairs.at(0).a), b = p.model.elementName(out.pairs.at(0).b);
+  EXPECT_TRUE((a == "box" && b == "wall") || (a == "wall" && b == "box")) << a << " - " << b;
+  req.object = false;
+  EXPECT_FALSE(checkCollision(p.model, ws, q0, req, out));  // the pair class still applies
+  MotionRequest mreq;
+  mreq.resolution = MotionResolution::Certified;
+  mreq.collision.object_pose = &in_wall;
+  MotionResult mres;
+  EXPECT_THROW(checkMotion(p.model, ws, q0, q0, mreq, mres), std::invalid_argument);
+}
+
+// A ball first grasp and a rigid second one, with the wall in the scene, is planned (it was
+// refused): the collision model moves the bar with the rigid carrier, the planner places it at
+// its planned pose, and the bar still clears the wall.
+TEST(Cooperative, BallFirstGraspWithARigidSecondIsPlannedWithTheObject) {
+  std::ifstream in(std::string(COPLAN_SOURCE_DIR) + "/scenes/two_arm_bar.yaml");
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string t = text.str();
+  const std::string rigid_left = "{robot: left, grasp: left_end, type: rigid}";
+  ASSERT_NE(t.find(rigid_left), std::string::npos);
+  t.replace(t.find(rigid_left), rigid_left.size(), "{robot: left, grasp: left_end, type: ball}");
+  const Scene s = parseScene(t, "ball_first.yaml", std::string(COPLAN_SOURCE_DIR) + "/scenes");
+  ASSERT_TRUE(s.collision.object);
+  EXPECT_EQ(s.collision.object->robot, "right");  // the collision model's holder: the rigid carrier
+  const CollisionModel model(s.collision, s.source);
+  const CooperativeRequest req = cooperativeRequestFromScene(s, model);
+  EXPECT_TRUE(objectPlacedByCarrier(req.carriers));
+  const CooperativeResult res = planCooperative(model, req);
+  ASSERT_EQ(res.status, PipelineStatus::Verified) << res.message;
+  double z_max = 0.0;
+  for (const Pose& T : res.object_pose) z_max = std::max(z_max, T.translation().z());
+  EXPECT_GT(z_max, 0.25);
+}
+
+// coplan benchmark runs cooperative scenes (OMPL log written, runs solved and verified).
+TEST(Cooperative, BenchmarkRunsTheTwoPandaScene) {
+  const Scene s = loadScene(std::string(COPLAN_SOURCE_DIR) + "/scenes/two_panda_box.yaml");
+  BenchmarkOptions o;
+  o.time_limit = 10.0;
+  o.verify.sample_rate = 1000.0;
+  const std::string log = ::testing::TempDir() + "coplan_coop_bench.log";
+  const BenchmarkResult r = runBenchmark(s, "two_panda_box", "coop", 1, log, o);
+  EXPECT_TRUE(r.skipped.empty()) << r.skipped;
+  ASSERT_EQ(r.runs.size(), 1u);
+  EXPECT_TRUE(r.runs[0].solved);
+  EXPECT_TRUE(r.runs[0].verified);
+  EXPECT_FALSE(r.runs[0].recheck_collision);
+  EXPECT_FALSE(r.runs[0].fine_collision);
+  std::ifstream f(log);
+  std::stringstream text;
+  text << f.rdbuf();
+  EXPECT_NE(text.str().find("Experiment two_panda_box"), std::string::npos);
+  EXPECT_NE(text.str().find("verified BOOLEAN"), std::string::npos);
 }
