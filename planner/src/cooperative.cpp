@@ -119,10 +119,10 @@ struct CarrierSolver {
   std::unique_ptr<KinematicsWorkspace> kws;
   // solveRedundant: posture reference (the start joints), joint scaling, scratch.
   struct Scratch {
-    Scratch(int n, int m) : J6(6, n), Ju(m, n), A(m, m), e(m), z(n), du(n), dq(n), ldlt(m) {}
+    Scratch(int n, int m) : J6(6, n), Ju(m, n), A(m, m), e(m), r(m), y(m), z(n), du(n), dq(n), ldlt(m) {}
     Jacobian J6;
     MatX Ju, A;
-    VecX e, z, du, dq;
+    VecX e, r, y, z, du, dq;
     Eigen::LDLT<MatX> ldlt;
   };
   VecX q_ref, scale;
@@ -157,7 +157,7 @@ struct CarrierSolver {
     Scratch& w = *scratch;
     Jacobian& J6 = w.J6;
     MatX &Ju = w.Ju, &A = w.A;
-    VecX &e = w.e, &z = w.z, &du = w.du, &dq = w.dq;
+    VecX &e = w.e, &r = w.r, &y = w.y, &z = w.z, &du = w.du, &dq = w.dq;
     Eigen::LDLT<MatX>& ldlt = w.ldlt;
     q = seed;
     for (int it = 0; it < max_iterations; ++it) {
@@ -168,15 +168,19 @@ struct CarrierSolver {
       A.diagonal().array() += 1e-12;
       ldlt.compute(A);
       z = (q_ref - q).cwiseQuotient(scale);
-      du.noalias() = Ju.transpose() * ldlt.solve(e - Ju * z);
-      du += z;  // J#e + (I - J#J) z
+      r = e;
+      r.noalias() -= Ju * z;
+      y = ldlt.solve(r);
+      du = z;
+      du.noalias() += Ju.transpose() * y;  // J#e + (I - J#J) z
       dq = du.cwiseProduct(scale);
       const double big = dq.cwiseAbs().maxCoeff();
       if (!std::isfinite(big)) return false;
       const bool task_done = e.head<3>().norm() < 1e-11 && (m == 3 || e.tail<3>().norm() < 1e-11);
       if (task_done && big < 1e-9) {
         for (int k = 0; k < 2; ++k) {  // polish: pure task steps (no null-space motion)
-          du.noalias() = Ju.transpose() * ldlt.solve(e);
+          y = ldlt.solve(e);
+          du.noalias() = Ju.transpose() * y;
           q += du.cwiseProduct(scale);
           graspError(target, q);
           frameJacobian(*model, *kws, kws->toolFrame(), Expressed::World, J6);
