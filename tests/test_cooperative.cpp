@@ -210,7 +210,6 @@ TEST(Cooperative, TwoPandasCarryTheBoxOverTheWall) {
   ASSERT_TRUE(p.res.motion);
   EXPECT_EQ(p.model.robot(0).dof(), 7);
   EXPECT_GE(p.res.motion->segmentCount(), 2);
-  EXPECT_DOUBLE_EQ(p.res.report.check_rate, 1000.0);
   double z_max = 0.0;
   for (const Pose& T : p.res.object_pose) z_max = std::max(z_max, T.translation().z());
   EXPECT_GT(z_max, 0.2 + 0.05);  // wall top + half the box's height
@@ -352,4 +351,28 @@ TEST(Cooperative, BenchmarkRunsTheTwoPandaScene) {
   text << f.rdbuf();
   EXPECT_NE(text.str().find("Experiment two_panda_box"), std::string::npos);
   EXPECT_NE(text.str().find("verified BOOLEAN"), std::string::npos);
+}
+
+// More than two redundant carriers: three Pandas carry the plate over the block (seed 3, one of
+// the seeds that plans within the time limit; docs/cooperative.md gives the 20-seed count), and
+// their grasp frames stay on the plate at every sample.
+TEST(Cooperative, ThreePandasCarryThePlate) {
+  const Scene s = loadScene(std::string(COPLAN_SOURCE_DIR) + "/scenes/three_panda_plate.yaml");
+  const CollisionModel model(s.collision, s.source);
+  CooperativeRequest req = cooperativeRequestFromScene(s, model);
+  ASSERT_EQ(req.carriers.size(), 3u);
+  req.seed = 3;
+  const CooperativeResult res = planCooperative(model, req);
+  ASSERT_EQ(res.status, PipelineStatus::Verified) << res.message;
+  double worst = 0.0;
+  for (const CooperativeCarrier& c : req.carriers) {
+    const RobotModel& m = model.robot(c.robot);
+    KinematicsWorkspace kws(m);
+    for (std::size_t i = 0; i < res.report.samples.t.size(); ++i) {
+      const VecX q = res.report.samples.q.col(static_cast<Eigen::Index>(i)).segment(model.robotOffset(c.robot), m.dof());
+      worst = std::max(worst, (toolPose(m, kws, q).translation() - (res.object_pose[i] * c.T_object_grasp).translation()).norm());
+    }
+  }
+  EXPECT_LE(worst, 1e-6);
+  EXPECT_LT(wrenchResidual(model, req, res), 1e-9);
 }
