@@ -867,8 +867,11 @@ CooperativeRequest cooperativeRequestFromScene(const Scene& scene, const Collisi
   if (ot.start) {
     r.T_world_object_start = *ot.start;
   } else {
-    const CooperativeCarrier& c = r.carriers.front();
-    if (!c.rigid) throw std::invalid_argument(scene.source + ": task.object.start: needed when the first grasp is a ball joint");
+    // From the start joints of the first rigid carrier (its tool fixes the object's pose).
+    const auto it = std::find_if(r.carriers.begin(), r.carriers.end(), [](const CooperativeCarrier& k) { return k.rigid; });
+    if (it == r.carriers.end())
+      throw std::invalid_argument(scene.source + ": task.object.start: needed when every grasp is a ball grasp");
+    const CooperativeCarrier& c = *it;
     const RobotModel& m = model.robot(c.robot);
     KinematicsWorkspace kws(m);
     r.T_world_object_start = dynamics::objectPoseFromGrasp(

@@ -7,7 +7,11 @@
 // path parameter per segment (point to point), sampled into IK knots (branch-consistent,
 // clamped cubic splines between knots), and every robot's torques are verified under the load
 // distributed by the minimum-norm split (dynamics::LoadDistributor), with uniform retiming.
-// docs/cooperative.md §Cooperative planning justifies the design.
+// Redundant carriers (a 7-axis arm, or a 6-axis arm with a ball grasp) are resolved by
+// continuation IK with a posture objective (the joint-range-weighted distance to the start
+// joints), which makes each state's joints a function of the object pose on a branch; the
+// object is in every state check at its planned pose (CollisionRequest::object_pose).
+// docs/cooperative.md §Cooperative planning and §Redundant carriers justify the design.
 
 #include <cstdint>
 #include <map>
