@@ -990,3 +990,28 @@ TEST_F(Cli, VerifyCooperativeRigidGraspsAgreesWithPlanAndVerify) {
     }
   EXPECT_LT(worst, 0.02 * scale) << "largest torque difference " << worst << " N m of " << scale;
 }
+
+// Two redundant carriers (issue 14): plan-and-verify's trajectory of the two Pandas passes
+// `verify`, whose load split takes the box's motion from the left Panda's joints (not from the
+// planned object motion), with the same torques sample by sample.
+TEST_F(Cli, VerifyTwoPandaBoxAgreesWithPlanAndVerify) {
+  const std::string scene = (kSource / "scenes/two_panda_box.yaml").string();
+  const fs::path out = path("out"), vout = path("vout");
+  const Outcome r = run({"plan-and-verify", scene, "--out", out.string()});
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  const Outcome v = run({"verify", scene, (out / "trajectory.csv").string(), "--out", vout.string()});
+  ASSERT_EQ(v.code, 0) << v.out << v.err;
+  const json rep = json::parse(readFile(out / "report.json")), vrep = json::parse(readFile(vout / "report.json"));
+  EXPECT_EQ(rep["cooperative"], true);
+  const double pv = rep["verification"]["peak_torque_ratio"], vv = vrep["verification"]["peak_torque_ratio"];
+  EXPECT_NEAR(vv, pv, 0.01 * pv);
+  const auto tau = csvRows(readFile(out / "torques.csv")), vtau = csvRows(readFile(vout / "torques.csv"));
+  ASSERT_EQ(vtau.size(), tau.size());
+  double worst = 0.0, scale = 0.0;
+  for (std::size_t k = 0; k < tau.size(); ++k)
+    for (std::size_t c = 1; c < 15; ++c) {  // t, then left.tau1..7, right.tau1..7
+      worst = std::max(worst, std::abs(vtau[k][c] - tau[k][c]));
+      scale = std::max(scale, std::abs(tau[k][c]));
+    }
+  EXPECT_LT(worst, 0.02 * scale) << "largest torque difference " << worst << " N m of " << scale;
+}
