@@ -14,6 +14,7 @@
 #include <ompl/util/RandomNumbers.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -152,7 +153,8 @@ struct CarrierSolver {
   /// null-space step below 1e-9 (a stationary point of the posture objective), then two pure
   /// task steps polish the closure. Deterministic: a function of (target, seed); from a nearby
   /// seed on the same branch it returns the continuation of the seed's solution.
-  bool solveRedundant(const Pose& target, const VecX& seed, VecX& q, int max_iterations, double max_step) const {
+  bool solveRedundant(const Pose& target, const Eigen::Ref<const VecX>& seed, VecX& q, int max_iterations,
+                      double max_step) const {
     const int m = rigid ? 6 : 3;
     Scratch& w = *scratch;
     Jacobian& J6 = w.J6;
@@ -197,9 +199,12 @@ struct CarrierSolver {
     return false;
   }
 
+  mutable VecX q_out;  // solve's result in Checker::valid
+
   /// IK of the grasp at object pose T seeded at `seed`; false when unreachable or off limits.
   /// `continuation`: the seed is the solution of a nearby pose (tracking), else a far seed.
-  bool solve(const Pose& T_world_object, const VecX& seed, VecX& q, int restarts, bool continuation = false) const {
+  bool solve(const Pose& T_world_object, const Eigen::Ref<const VecX>& seed, VecX& q, int restarts,
+             bool continuation = false) const {
     const Pose target = T_world_object * T_object_grasp;
     if (redundant) {
       if (!solveRedundant(target, seed, q, continuation ? 50 : 300, continuation ? 0.1 : 0.2)) return false;
@@ -245,7 +250,29 @@ struct Checker {
   VecX q_canon_seed;  // stacked start joints
   Pose T_ref_object = Pose::Identity();
   long checks = 0;
-  std::string last_robot, last_reason;
+  // Why the last check failed (messages built only when asked: no allocation per check).
+  enum class Failure { None, Ik, Collision, Branch };
+  Failure last_failure = Failure::None;
+  int last_robot_index = -1;
+  ElementPair last_pair;
+  CollisionResult cr;
+  // Scratch of track / trackStep (per halving depth) and of the motion validator and the
+  // state validity checker: sized once, so tracking allocates nothing per step.
+  VecX track_q, q_a, q_b, q_c, q_check;
+  std::array<VecX, 8> step_q, mid_q;
+
+  std::string lastRobot() const {
+    return last_failure == Failure::Ik && last_robot_index >= 0 ? model.robotName(last_robot_index) : std::string();
+  }
+  std::string lastReason() const {
+    switch (last_failure) {
+      case Failure::Ik: return "cannot reach its grasp (inverse kinematics within the joint limits)";
+      case Failure::Collision: return "collision " + model.elementName(last_pair.a) + " - " + model.elementName(last_pair.b);
+      case Failure::Branch: return "inverse kinematics changes branch";
+      case Failure::None: break;
+    }
+    return "";
+  }
   Pose T_object_now = Pose::Identity();  // the pose of the current state check (creq.object_pose)
 
   Checker(const CollisionModel& m, const CooperativeRequest& r) : model(m), req(r), cws(m) {
@@ -259,8 +286,13 @@ struct Checker {
       s.kws = std::make_unique<KinematicsWorkspace>(*s.model);
       s.redundant = !s.planar && s.model->dof() > (c.rigid ? 6 : 3);
       if (s.redundant) s.setupRedundancy(r.start.segment(s.offset, s.model->dof()));
+      s.q_out = VecX::Zero(s.model->dof());
       solvers.push_back(std::move(s));
     }
+    const int n = m.dof();
+    for (VecX* v : {&track_q, &q_a, &q_b, &q_c, &q_check}) *v = VecX::Zero(n);
+    for (std::size_t d = 0; d < step_q.size(); ++d) step_q[d] = mid_q[d] = VecX::Zero(n);
+    cr.pairs.reserve(4);
     // The object is in every state check, at its planned pose (CollisionRequest::object_pose),
     // whatever the grasps. Verification moves it with the first rigid carrier (the scene's
     // collision model does), which holds it there to within the IK closure.
@@ -276,22 +308,18 @@ struct Checker {
     ++checks;
     q = seed;
     for (const CarrierSolver& s : solvers) {
-      VecX qi;
-      if (!s.solve(T_world_object, seed.segment(s.offset, s.model->dof()), qi, restarts, continuation)) {
-        last_robot = s.model->name;
+      if (!s.solve(T_world_object, seed.segment(s.offset, s.model->dof()), s.q_out, restarts, continuation)) {
+        last_failure = Failure::Ik;
         for (int i = 0; i < model.robotCount(); ++i)
-          if (model.robotOffset(i) == s.offset) last_robot = model.robotName(i);
-        last_reason = "cannot reach its grasp (inverse kinematics within the joint limits)";
+          if (model.robotOffset(i) == s.offset) last_robot_index = i;
         return false;
       }
-      q.segment(s.offset, s.model->dof()) = qi;
+      q.segment(s.offset, s.model->dof()) = s.q_out;
     }
-    CollisionResult cr;
     T_object_now = T_world_object;
     if (checkCollision(model, cws, q, creq, cr)) {
-      last_robot.clear();
-      last_reason = "collision " + model.elementName(cr.pairs.empty() ? cr.closest.a : cr.pairs[0].a) + " - " +
-                    model.elementName(cr.pairs.empty() ? cr.closest.b : cr.pairs[0].b);
+      last_failure = Failure::Collision;
+      last_pair = cr.pairs.empty() ? cr.closest : cr.pairs[0];
       return false;
     }
     return true;
@@ -306,12 +334,12 @@ struct Checker {
     const Eigen::Quaterniond r0(A.linear()), r1(B.linear());
     const double ang = r0.angularDistance(r1);
     const int n = std::max(1, static_cast<int>(std::ceil(std::max(dp.norm() / req.step, ang / (2 * req.step)))));
-    VecX q = qa;
+    track_q = qa;
     for (int i = 1; i <= n; ++i) {
-      if (!trackStep(A.translation(), dp, r0, r1, static_cast<double>(i - 1) / n, static_cast<double>(i) / n, q, 0))
+      if (!trackStep(A.translation(), dp, r0, r1, static_cast<double>(i - 1) / n, static_cast<double>(i) / n, track_q, 0))
         return false;
     }
-    qb = q;
+    qb = track_q;
     return true;
   }
 
@@ -319,23 +347,24 @@ struct Checker {
   /// replaced by the solution at s1); halves the step when the joints jump.
   bool trackStep(const Vec3& p0, const Vec3& dp, const Eigen::Quaterniond& r0, const Eigen::Quaterniond& r1, double s0,
                  double s1, VecX& q, int depth) {
-    VecX qn;
+    VecX& qn = step_q[static_cast<std::size_t>(depth)];
     const Pose T = interpolate(p0, dp, r0, r1, s1) * T_ref_object;
     const bool ok = valid(T, q, qn, 0, true);
     if (ok && (qn - q).cwiseAbs().maxCoeff() <= req.max_joint_step) {
       q = qn;
       return true;
     }
-    if (depth < 6 && (ok || last_robot.empty() == false)) {
+    if (depth < 6 && (ok || last_failure == Failure::Ik)) {
       const double sm = 0.5 * (s0 + s1);
-      VecX qm = q;
+      VecX& qm = mid_q[static_cast<std::size_t>(depth)];
+      qm = q;
       if (trackStep(p0, dp, r0, r1, s0, sm, qm, depth + 1) && trackStep(p0, dp, r0, r1, sm, s1, qm, depth + 1)) {
         q = qm;
         return true;
       }
       return false;
     }
-    if (ok) last_reason = "inverse kinematics changes branch";
+    if (ok) last_failure = Failure::Branch;
     return false;
   }
 };
@@ -410,7 +439,7 @@ class CoopMotionValidator : public ob::MotionValidator {
   CoopMotionValidator(const ob::SpaceInformationPtr& si, Checker& c, const PoseMap& map)
       : ob::MotionValidator(si), c_(c), map_(map) {}
   bool checkMotion(const ob::State* s1, const ob::State* s2) const override {
-    VecX qa, qb, qc;
+    VecX &qa = c_.q_a, &qb = c_.q_b, &qc = c_.q_c;
     const Pose A = map_.toPose(s1), B = map_.toPose(s2);
     if (!c_.valid(A * c_.T_ref_object, c_.q_canon_seed, qa)) return invalid();
     if (!c_.track(A, B, qa, qb)) return invalid();
@@ -509,7 +538,7 @@ struct CooperativeBuilder {
         const Pose T = interpolate(g.p0, g.dp, g.r0, g.r1, s) * c.T_ref_object;
         if (!c.valid(T, q, qn, 0, true)) return false;
         if ((qn - q).cwiseAbs().maxCoeff() > req.max_joint_step) {
-          c.last_reason = "inverse kinematics changes branch";
+          c.last_failure = Checker::Failure::Branch;
           return false;
         }
         knots.push_back(qn);
@@ -610,17 +639,17 @@ struct CooperativeProblem::Impl {
     }
     if (!c.valid(req.T_world_object_start, req.start, q_start, 3)) {
       res.status = PipelineStatus::InvalidStart;
-      res.robot = c.last_robot;
-      res.message = "start: " + (c.last_robot.empty() ? "" : "robot '" + c.last_robot + "' ") + c.last_reason;
+      res.robot = c.lastRobot();
+      res.message = "start: " + (res.robot.empty() ? "" : "robot '" + res.robot + "' ") + c.lastReason();
       return;
     }
     c.q_canon_seed = q_start;
     // Goal: reported per robot (UnreachableGoal names the first robot that cannot reach).
     VecX q_goal;
     if (!c.valid(req.T_world_object_goal, q_start, q_goal, 20)) {
-      res.robot = c.last_robot;
-      res.status = c.last_robot.empty() ? PipelineStatus::InvalidGoal : PipelineStatus::UnreachableGoal;
-      res.message = "goal: " + (c.last_robot.empty() ? "" : "robot '" + c.last_robot + "' ") + c.last_reason;
+      res.robot = c.lastRobot();
+      res.status = res.robot.empty() ? PipelineStatus::InvalidGoal : PipelineStatus::UnreachableGoal;
+      res.message = "goal: " + (res.robot.empty() ? "" : "robot '" + res.robot + "' ") + c.lastReason();
       return;
     }
     res.times.ik = since(t_ik);
@@ -669,10 +698,8 @@ struct CooperativeProblem::Impl {
     }
     ss = std::make_shared<og::SimpleSetup>(space);
     const ob::SpaceInformationPtr si = ss->getSpaceInformation();
-    ss->setStateValidityChecker([this](const ob::State* s) {
-      VecX q;
-      return c.valid(map.toPose(s) * c.T_ref_object, c.q_canon_seed, q);
-    });
+    ss->setStateValidityChecker(
+        [this](const ob::State* s) { return c.valid(map.toPose(s) * c.T_ref_object, c.q_canon_seed, c.q_check); });
     si->setMotionValidator(std::make_shared<CoopMotionValidator>(si, c, map));
     ob::ScopedState<> start(space), goal(space);
     map.fromPose(T_ref_start, start.get());
@@ -701,7 +728,7 @@ struct CooperativeProblem::Impl {
     if (!built) {
       res.status = PipelineStatus::NoPath;
       res.message = "timed object path, between IK knots: " +
-                    (c.last_robot.empty() ? "" : "robot '" + c.last_robot + "' ") + c.last_reason;
+                    (c.lastRobot().empty() ? "" : "robot '" + c.lastRobot() + "' ") + c.lastReason();
       return res;
     }
     res.motion = motion;
