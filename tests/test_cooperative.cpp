@@ -376,3 +376,24 @@ TEST(Cooperative, ThreePandasCarryThePlate) {
   EXPECT_LE(worst, 1e-6);
   EXPECT_LT(wrenchResidual(model, req, res), 1e-9);
 }
+
+// The redundancy resolution makes the joints a function of the object pose (on a branch): two
+// plans along different object paths (seeds 1 and 2) end in the same joints of both Pandas,
+// where IK seeded by the previous step alone drifts along the self-motion with the path's history.
+TEST(Cooperative, TwoPandasEndInTheSameJointsWhateverThePath) {
+  const TwoPandaPlan& a = twoPandaPlan();
+  const TwoPandaPlan b(2);
+  ASSERT_EQ(a.res.status, PipelineStatus::Verified) << a.res.message;
+  ASSERT_EQ(b.res.status, PipelineStatus::Verified) << b.res.message;
+  // Different paths (their waypoints differ)...
+  ASSERT_GE(a.res.motion->waypoints().size(), 3u);
+  ASSERT_GE(b.res.motion->waypoints().size(), 3u);
+  EXPECT_GT((a.res.motion->waypoints()[1].translation() - b.res.motion->waypoints()[1].translation()).norm(), 1e-3);
+  // ...the same end joints.
+  const Samples& sa = a.res.report.samples;
+  const Samples& sb = b.res.report.samples;
+  const VecX qa = sa.q.col(sa.q.cols() - 1), qb = sb.q.col(sb.q.cols() - 1);
+  EXPECT_LT((qa - qb).cwiseAbs().maxCoeff(), 1e-6) << (qa - qb).transpose();
+  // And the start joints are the scene's (the posture objective's reference).
+  EXPECT_LT((sa.q.col(0) - a.scene.start()).cwiseAbs().maxCoeff(), 1e-6);
+}
