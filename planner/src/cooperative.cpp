@@ -8,11 +8,13 @@
 #include <ompl/base/StateSampler.h>
 #include <ompl/base/spaces/SE2StateSpace.h>
 #include <ompl/base/spaces/SE3StateSpace.h>
+#include <ompl/geometric/PathGeometric.h>
 #include <ompl/geometric/SimpleSetup.h>
 #include <ompl/util/Console.h>
 #include <ompl/util/RandomNumbers.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -28,6 +30,10 @@ namespace og = ompl::geometric;
 namespace coplan::planner {
 
 const char* toString(ObjectSpace s) { return s == ObjectSpace::SE2 ? "SE2" : "SE3"; }
+
+bool objectPlacedByCarrier(const std::vector<CooperativeCarrier>& carriers) {
+  return std::any_of(carriers.begin(), carriers.end(), [](const CooperativeCarrier& c) { return c.rigid; });
+}
 
 void CooperativeRequest::validate(const CollisionModel& model) const {
   if (carriers.size() < 2) throw std::invalid_argument("cooperative: expected at least 2 carriers");
@@ -107,12 +113,103 @@ struct CarrierSolver {
   int offset = 0;
   bool planar = false;
   bool rigid = true;
+  /// More joints than grasp constraints (a 7-axis arm with a rigid grasp, a 6-axis arm with a
+  /// ball grasp): IK by continuation with a posture objective (solveRedundant).
+  bool redundant = false;
   Pose T_object_grasp = Pose::Identity();
   std::unique_ptr<KinematicsWorkspace> kws;
+  // solveRedundant: posture reference (the start joints), joint scaling, scratch.
+  struct Scratch {
+    Scratch(int n, int m) : J6(6, n), Ju(m, n), A(m, m), e(m), r(m), y(m), z(n), du(n), dq(n), ldlt(m) {}
+    Jacobian J6;
+    MatX Ju, A;
+    VecX e, r, y, z, du, dq;
+    Eigen::LDLT<MatX> ldlt;
+  };
+  VecX q_ref, scale;
+  std::unique_ptr<Scratch> scratch;
+
+  void setupRedundancy(const VecX& q_start) {
+    q_ref = q_start;
+    scale = (model->upperLimits() - model->lowerLimits()).cwiseMax(1e-3);
+    scratch = std::make_unique<Scratch>(model->dof(), rigid ? 6 : 3);
+  }
+
+  /// Grasp error at q (position m; orientation rad for rigid grasps), leaves kws at q.
+  void graspError(const Pose& target, const VecX& q) const {
+    VecX& e = scratch->e;
+    forwardKinematics(*model, *kws, q);
+    const Pose T = framePose(*model, *kws, kws->toolFrame(), Expressed::World);
+    e.head<3>() = target.translation() - T.translation();
+    if (rigid) e.tail<3>() = rotationError(T.linear(), target.linear());
+  }
+
+  /// Redundancy resolution (docs/cooperative.md §Redundant carriers): the solution of a grasp
+  /// pose is q*(x) = argmin |S^-1 (q - q_ref)| subject to grasp(q) = x, S = diag(joint ranges),
+  /// q_ref = the start joints, reached by Gauss-Newton from `seed`:
+  ///   du = J_u# e + (I - J_u# J_u)(u_ref - u),  u = S^-1 q,  J_u = J S,
+  /// J_u# the damped pseudo-inverse J_u^T (J_u J_u^T + lambda^2 I)^-1 (lambda^2 = 1e-12), steps
+  /// capped at `max_step` rad; converged when the grasp error is below 1e-11 (m, rad) and the
+  /// null-space step below 1e-9 (a stationary point of the posture objective), then two pure
+  /// task steps polish the closure. Deterministic: a function of (target, seed); from a nearby
+  /// seed on the same branch it returns the continuation of the seed's solution.
+  bool solveRedundant(const Pose& target, const Eigen::Ref<const VecX>& seed, VecX& q, int max_iterations,
+                      double max_step) const {
+    const int m = rigid ? 6 : 3;
+    Scratch& w = *scratch;
+    Jacobian& J6 = w.J6;
+    MatX &Ju = w.Ju, &A = w.A;
+    VecX &e = w.e, &r = w.r, &y = w.y, &z = w.z, &du = w.du, &dq = w.dq;
+    Eigen::LDLT<MatX>& ldlt = w.ldlt;
+    q = seed;
+    for (int it = 0; it < max_iterations; ++it) {
+      graspError(target, q);
+      frameJacobian(*model, *kws, kws->toolFrame(), Expressed::World, J6);
+      Ju.noalias() = J6.topRows(m) * scale.asDiagonal();
+      A.noalias() = Ju * Ju.transpose();
+      A.diagonal().array() += 1e-12;
+      ldlt.compute(A);
+      z = (q_ref - q).cwiseQuotient(scale);
+      r = e;
+      r.noalias() -= Ju * z;
+      y = ldlt.solve(r);
+      du = z;
+      du.noalias() += Ju.transpose() * y;  // J#e + (I - J#J) z
+      dq = du.cwiseProduct(scale);
+      const double big = dq.cwiseAbs().maxCoeff();
+      if (!std::isfinite(big)) return false;
+      const bool task_done = e.head<3>().norm() < 1e-11 && (m == 3 || e.tail<3>().norm() < 1e-11);
+      if (task_done && big < 1e-9) {
+        for (int k = 0; k < 2; ++k) {  // polish: pure task steps (no null-space motion)
+          y = ldlt.solve(e);
+          du.noalias() = Ju.transpose() * y;
+          q += du.cwiseProduct(scale);
+          graspError(target, q);
+          frameJacobian(*model, *kws, kws->toolFrame(), Expressed::World, J6);
+          Ju.noalias() = J6.topRows(m) * scale.asDiagonal();
+          A.noalias() = Ju * Ju.transpose();
+          A.diagonal().array() += 1e-12;
+          ldlt.compute(A);
+        }
+        return e.head<3>().norm() < 1e-10 && (m == 3 || e.tail<3>().norm() < 1e-10);
+      }
+      if (big > max_step) dq *= max_step / big;
+      q += dq;
+    }
+    return false;
+  }
+
+  mutable VecX q_out;  // solve's result in Checker::valid
 
   /// IK of the grasp at object pose T seeded at `seed`; false when unreachable or off limits.
-  bool solve(const Pose& T_world_object, const VecX& seed, VecX& q, int restarts) const {
+  /// `continuation`: the seed is the solution of a nearby pose (tracking), else a far seed.
+  bool solve(const Pose& T_world_object, const Eigen::Ref<const VecX>& seed, VecX& q, int restarts,
+             bool continuation = false) const {
     const Pose target = T_world_object * T_object_grasp;
+    if (redundant) {
+      if (!solveRedundant(target, seed, q, continuation ? 50 : 300, continuation ? 0.1 : 0.2)) return false;
+      return withinLimits(*model, q, 1e-9);
+    }
     IkResult r;
     if (planar) {
       r = planarIk(*model, target.translation(), seed);
@@ -153,7 +250,30 @@ struct Checker {
   VecX q_canon_seed;  // stacked start joints
   Pose T_ref_object = Pose::Identity();
   long checks = 0;
-  std::string last_robot, last_reason;
+  // Why the last check failed (messages built only when asked: no allocation per check).
+  enum class Failure { None, Ik, Collision, Branch };
+  Failure last_failure = Failure::None;
+  int last_robot_index = -1;
+  ElementPair last_pair;
+  CollisionResult cr;
+  // Scratch of track / trackStep (per halving depth) and of the motion validator and the
+  // state validity checker: sized once, so tracking allocates nothing per step.
+  VecX track_q, q_a, q_b, q_c, q_check;
+  std::array<VecX, 8> step_q, mid_q;
+
+  std::string lastRobot() const {
+    return last_failure == Failure::Ik && last_robot_index >= 0 ? model.robotName(last_robot_index) : std::string();
+  }
+  std::string lastReason() const {
+    switch (last_failure) {
+      case Failure::Ik: return "cannot reach its grasp (inverse kinematics within the joint limits)";
+      case Failure::Collision: return "collision " + model.elementName(last_pair.a) + " - " + model.elementName(last_pair.b);
+      case Failure::Branch: return "inverse kinematics changes branch";
+      case Failure::None: break;
+    }
+    return "";
+  }
+  Pose T_object_now = Pose::Identity();  // the pose of the current state check (creq.object_pose)
 
   Checker(const CollisionModel& m, const CooperativeRequest& r) : model(m), req(r), cws(m) {
     for (const CooperativeCarrier& c : r.carriers) {
@@ -164,60 +284,88 @@ struct Checker {
       s.rigid = c.rigid;
       s.T_object_grasp = c.T_object_grasp;
       s.kws = std::make_unique<KinematicsWorkspace>(*s.model);
+      s.redundant = !s.planar && s.model->dof() > (c.rigid ? 6 : 3);
+      if (s.redundant) s.setupRedundancy(r.start.segment(s.offset, s.model->dof()));
+      s.q_out = VecX::Zero(s.model->dof());
       solvers.push_back(std::move(s));
     }
-    // The collision model places the object from the first carrier's tool: exact only for a
-    // rigid first grasp (docs/cooperative.md), so a ball first grasp leaves the object out.
-    creq.object = r.carriers.front().rigid;
+    const int n = m.dof();
+    for (VecX* v : {&track_q, &q_a, &q_b, &q_c, &q_check}) *v = VecX::Zero(n);
+    for (std::size_t d = 0; d < step_q.size(); ++d) step_q[d] = mid_q[d] = VecX::Zero(n);
+    cr.pairs.reserve(4);
+    // The object is in every state check, at its planned pose (CollisionRequest::object_pose),
+    // whatever the grasps. Verification moves it with the first rigid carrier (the scene's
+    // collision model does), which holds it there to within the IK closure.
+    creq.object = true;
+    creq.object_pose = &T_object_now;
+    creq.margin = r.planning_margin;
     q_canon_seed = r.start;
   }
 
   /// IK of every carrier at object pose T, each seeded from `seed` (stacked); q receives the
   /// stacked solution (non-carriers keep seed). Then limits and collision.
-  bool valid(const Pose& T_world_object, const VecX& seed, VecX& q, int restarts = 3) {
+  bool valid(const Pose& T_world_object, const VecX& seed, VecX& q, int restarts = 3, bool continuation = false) {
     ++checks;
     q = seed;
     for (const CarrierSolver& s : solvers) {
-      VecX qi;
-      if (!s.solve(T_world_object, seed.segment(s.offset, s.model->dof()), qi, restarts)) {
-        last_robot = s.model->name;
+      if (!s.solve(T_world_object, seed.segment(s.offset, s.model->dof()), s.q_out, restarts, continuation)) {
+        last_failure = Failure::Ik;
         for (int i = 0; i < model.robotCount(); ++i)
-          if (model.robotOffset(i) == s.offset) last_robot = model.robotName(i);
-        last_reason = "cannot reach its grasp (inverse kinematics within the joint limits)";
+          if (model.robotOffset(i) == s.offset) last_robot_index = i;
         return false;
       }
-      q.segment(s.offset, s.model->dof()) = qi;
+      q.segment(s.offset, s.model->dof()) = s.q_out;
     }
-    CollisionResult cr;
+    T_object_now = T_world_object;
     if (checkCollision(model, cws, q, creq, cr)) {
-      last_robot.clear();
-      last_reason = "collision " + model.elementName(cr.pairs.empty() ? cr.closest.a : cr.pairs[0].a) + " - " +
-                    model.elementName(cr.pairs.empty() ? cr.closest.b : cr.pairs[0].b);
+      last_failure = Failure::Collision;
+      last_pair = cr.pairs.empty() ? cr.closest : cr.pairs[0];
       return false;
     }
     return true;
   }
 
   /// Tracks the straight reference motion A → B from joints qa: IK seeded by the previous
-  /// step, steps of req.step (m) and 2 req.step (rad); each step valid and within
-  /// max_joint_step of the previous. qb receives the joints at B.
+  /// step (continuation), steps of at most req.step (m) and 2 req.step (rad); each step valid
+  /// and within max_joint_step of the previous, a larger step being halved (up to 6 times, so
+  /// down to 1/64 of it) before it counts as a branch change. qb receives the joints at B.
   bool track(const Pose& A, const Pose& B, const VecX& qa, VecX& qb) {
     const Vec3 dp = B.translation() - A.translation();
     const Eigen::Quaterniond r0(A.linear()), r1(B.linear());
     const double ang = r0.angularDistance(r1);
     const int n = std::max(1, static_cast<int>(std::ceil(std::max(dp.norm() / req.step, ang / (2 * req.step)))));
-    VecX q = qa, qn;
+    track_q = qa;
     for (int i = 1; i <= n; ++i) {
-      const Pose T = interpolate(A.translation(), dp, r0, r1, static_cast<double>(i) / n) * T_ref_object;
-      if (!valid(T, q, qn, 0)) return false;
-      if ((qn - q).cwiseAbs().maxCoeff() > req.max_joint_step) {
-        last_reason = "inverse kinematics changes branch";
+      if (!trackStep(A.translation(), dp, r0, r1, static_cast<double>(i - 1) / n, static_cast<double>(i) / n, track_q, 0))
         return false;
-      }
-      q = qn;
     }
-    qb = q;
+    qb = track_q;
     return true;
+  }
+
+  /// One continuation step s0 → s1 of the straight reference motion, from q (solution at s0,
+  /// replaced by the solution at s1); halves the step when the joints jump.
+  bool trackStep(const Vec3& p0, const Vec3& dp, const Eigen::Quaterniond& r0, const Eigen::Quaterniond& r1, double s0,
+                 double s1, VecX& q, int depth) {
+    VecX& qn = step_q[static_cast<std::size_t>(depth)];
+    const Pose T = interpolate(p0, dp, r0, r1, s1) * T_ref_object;
+    const bool ok = valid(T, q, qn, 0, true);
+    if (ok && (qn - q).cwiseAbs().maxCoeff() <= req.max_joint_step) {
+      q = qn;
+      return true;
+    }
+    if (depth < 6 && (ok || last_failure == Failure::Ik)) {
+      const double sm = 0.5 * (s0 + s1);
+      VecX& qm = mid_q[static_cast<std::size_t>(depth)];
+      qm = q;
+      if (trackStep(p0, dp, r0, r1, s0, sm, qm, depth + 1) && trackStep(p0, dp, r0, r1, sm, s1, qm, depth + 1)) {
+        q = qm;
+        return true;
+      }
+      return false;
+    }
+    if (ok) last_failure = Failure::Branch;
+    return false;
   }
 };
 
@@ -291,7 +439,7 @@ class CoopMotionValidator : public ob::MotionValidator {
   CoopMotionValidator(const ob::SpaceInformationPtr& si, Checker& c, const PoseMap& map)
       : ob::MotionValidator(si), c_(c), map_(map) {}
   bool checkMotion(const ob::State* s1, const ob::State* s2) const override {
-    VecX qa, qb, qc;
+    VecX &qa = c_.q_a, &qb = c_.q_b, &qc = c_.q_c;
     const Pose A = map_.toPose(s1), B = map_.toPose(s2);
     if (!c_.valid(A * c_.T_ref_object, c_.q_canon_seed, qa)) return invalid();
     if (!c_.track(A, B, qa, qb)) return invalid();
@@ -304,7 +452,7 @@ class CoopMotionValidator : public ob::MotionValidator {
   bool checkMotion(const ob::State* s1, const ob::State* s2, std::pair<ob::State*, double>& last) const override {
     const bool ok = checkMotion(s1, s2);
     if (!ok) {
-      si_->copyState(last.first, s1);
+      if (last.first) si_->copyState(last.first, s1);  // null from SpaceInformation::averageValidMotionLength
       last.second = 0.0;
     }
     return ok;
@@ -388,9 +536,9 @@ struct CooperativeBuilder {
       for (int k = 1; k <= g.count; ++k) {
         const double s = g.law.position(k * g.h);
         const Pose T = interpolate(g.p0, g.dp, g.r0, g.r1, s) * c.T_ref_object;
-        if (!c.valid(T, q, qn, 0)) return false;
+        if (!c.valid(T, q, qn, 0, true)) return false;
         if ((qn - q).cwiseAbs().maxCoeff() > req.max_joint_step) {
-          c.last_reason = "inverse kinematics changes branch";
+          c.last_failure = Checker::Failure::Branch;
           return false;
         }
         knots.push_back(qn);
@@ -456,219 +604,264 @@ void CooperativeDynamics::compute(int robot, const Eigen::Ref<const VecX>& q, co
 
 // ---- pipeline -----------------------------------------------------------------------------
 
+struct CooperativeProblem::Impl {
+  const CollisionModel& model;
+  CooperativeRequest req;
+  Checker c;
+  PoseMap map;
+  VecX q_start;
+  Pose T_ref_start = Pose::Identity(), T_ref_goal = Pose::Identity();
+  CooperativeResult setup_result;  // status Verified when ready
+  std::shared_ptr<og::SimpleSetup> ss;
+  std::chrono::steady_clock::time_point t_all;
+
+  Impl(const CollisionModel& m, const CooperativeRequest& r) : model(m), req(r), c(m, req) {
+    t_all = std::chrono::steady_clock::now();
+    CooperativeResult& res = setup_result;
+    res.status = PipelineStatus::Verified;
+    c.T_ref_object = makePose(Mat3::Identity(), req.reference).inverse();  // ref_T_object
+    T_ref_start = req.T_world_object_start * c.T_ref_object.inverse();
+    T_ref_goal = req.T_world_object_goal * c.T_ref_object.inverse();
+
+    // Start: the given joints must hold the grasps; their IK solution becomes the start.
+    const auto t_ik = std::chrono::steady_clock::now();
+    for (const CarrierSolver& s : c.solvers) {
+      const Pose target = req.T_world_object_start * s.T_object_grasp;
+      const Vec3 err = toolPose(*s.model, *s.kws, req.start.segment(s.offset, s.model->dof())).translation() -
+                       target.translation();
+      if (err.norm() > req.closure_tolerance) {
+        for (int i = 0; i < model.robotCount(); ++i)
+          if (model.robotOffset(i) == s.offset) res.robot = model.robotName(i);
+        res.status = PipelineStatus::InvalidStart;
+        res.message = "start: robot '" + res.robot + "' does not hold its grasp (" + std::to_string(err.norm()) + " m off)";
+        return;
+      }
+    }
+    if (!c.valid(req.T_world_object_start, req.start, q_start, 3)) {
+      res.status = PipelineStatus::InvalidStart;
+      res.robot = c.lastRobot();
+      res.message = "start: " + (res.robot.empty() ? "" : "robot '" + res.robot + "' ") + c.lastReason();
+      return;
+    }
+    c.q_canon_seed = q_start;
+    // Goal: reported per robot (UnreachableGoal names the first robot that cannot reach).
+    VecX q_goal;
+    if (!c.valid(req.T_world_object_goal, q_start, q_goal, 20)) {
+      res.robot = c.lastRobot();
+      res.status = res.robot.empty() ? PipelineStatus::InvalidGoal : PipelineStatus::UnreachableGoal;
+      res.message = "goal: " + (res.robot.empty() ? "" : "robot '" + res.robot + "' ") + c.lastReason();
+      return;
+    }
+    res.times.ik = since(t_ik);
+
+    // Space: SE2 when every carrier is a planar 2R arm in one plane.
+    map.T_ref_start = T_ref_start;
+    bool planar = true;
+    const Vec3 n0 = model.robot(req.carriers[0].robot).T_world_base.linear().col(2);
+    for (const CarrierSolver& s : c.solvers) {
+      const Pose& B = s.model->T_world_base;
+      planar = planar && s.planar && B.linear().col(2).cross(n0).norm() < 1e-9 &&
+               std::abs(n0.dot(B.translation() - T_ref_start.translation())) < 1e-6;
+    }
+    map.space = planar ? ObjectSpace::SE2 : ObjectSpace::SE3;
+    res.space = map.space;
+    if (planar) {
+      Mat3 R;
+      const Vec3 x = n0.unitOrthogonal();
+      R.col(0) = x, R.col(1) = n0.cross(x), R.col(2) = n0;
+      map.T_W_plane = makePose(R, T_ref_start.translation());
+    }
+
+    ob::StateSpacePtr space;
+    const double mg = req.bounds_margin;
+    if (planar) {
+      auto se2 = std::make_shared<ob::SE2StateSpace>();
+      const Pose G = map.T_W_plane.inverse() * T_ref_goal;
+      ob::RealVectorBounds b(2);
+      b.setLow(0, std::min(0.0, G.translation().x()) - mg), b.setHigh(0, std::max(0.0, G.translation().x()) + mg);
+      b.setLow(1, std::min(0.0, G.translation().y()) - mg), b.setHigh(1, std::max(0.0, G.translation().y()) + mg);
+      se2->setBounds(b);
+      space = se2;
+    } else {
+      auto se3 = std::make_shared<ob::SE3StateSpace>();
+      ob::RealVectorBounds b(3);
+      for (int a = 0; a < 3; ++a) {
+        b.setLow(a, std::min(T_ref_start.translation()[a], T_ref_goal.translation()[a]) - mg);
+        b.setHigh(a, std::max(T_ref_start.translation()[a], T_ref_goal.translation()[a]) + mg);
+      }
+      se3->setBounds(b);
+      const Eigen::Quaterniond r0(T_ref_start.linear()), r1(T_ref_goal.linear());
+      const double tilt = req.max_tilt;
+      se3->setStateSamplerAllocator(
+          [r0, r1, tilt](const ob::StateSpace* s) { return std::make_shared<TiltSampler>(s, r0, r1, tilt); });
+      space = se3;
+    }
+    ss = std::make_shared<og::SimpleSetup>(space);
+    const ob::SpaceInformationPtr si = ss->getSpaceInformation();
+    ss->setStateValidityChecker(
+        [this](const ob::State* s) { return c.valid(map.toPose(s) * c.T_ref_object, c.q_canon_seed, c.q_check); });
+    si->setMotionValidator(std::make_shared<CoopMotionValidator>(si, c, map));
+    ob::ScopedState<> start(space), goal(space);
+    map.fromPose(T_ref_start, start.get());
+    if (!map.fromPose(T_ref_goal, goal.get())) {
+      res.status = PipelineStatus::UnreachableGoal;
+      res.message = "goal: the object's goal pose leaves the planar arms' plane";
+      ss.reset();
+      return;
+    }
+    ss->setStartAndGoalStates(start, goal, 1e-9);
+  }
+
+  CooperativeResult finish(const og::PathGeometric& path, CooperativeResult res) {
+    std::vector<Pose> refs;
+    for (std::size_t i = 0; i < path.getStateCount(); ++i) refs.push_back(map.toPose(path.getState(i)));
+    refs.front() = T_ref_start;
+    refs.back() = T_ref_goal;
+
+    // Time law and knots.
+    const auto t_law = std::chrono::steady_clock::now();
+    auto motion = std::make_shared<CooperativeMotion>();
+    const double margin = c.creq.margin;
+    c.creq.margin = 0.0;  // the knots check contact; the planning margin kept their chords clear
+    const bool built = CooperativeBuilder::build(req, c, refs, q_start, *motion);
+    c.creq.margin = margin;
+    if (!built) {
+      res.status = PipelineStatus::NoPath;
+      res.message = "timed object path, between IK knots: " +
+                    (c.lastRobot().empty() ? "" : "robot '" + c.lastRobot() + "' ") + c.lastReason();
+      return res;
+    }
+    res.motion = motion;
+    res.times.time_law = since(t_law);
+    res.validity_checks = c.checks;
+
+    // Verification and retiming by uniform time scaling (bisection on s; collision once, at the end).
+    CooperativeDynamics dyn(model, req, motion);
+    auto verifyAt = [&](double scale, bool collision) {
+      dyn.setScale(scale);
+      VerifyOptions o = req.verify;
+      o.check_collision = collision;
+      o.collision.object = objectPlacedByCarrier(req.carriers);
+      const TrajectorySampler sampler = [&](double t, Eigen::Ref<VecX> q, Eigen::Ref<VecX> qd, Eigen::Ref<VecX> qdd) {
+        motion->evaluateJoints(t, scale, q, qd, qdd);
+        dyn.setTime(t);
+      };
+      return verify(model, &dyn, sampler, motion->duration(scale), o);
+    };
+    const auto t_ver = std::chrono::steady_clock::now();
+    VerificationReport rep = verifyAt(1.0, true);
+    res.times.verification = since(t_ver);
+    double scale = 1.0;
+    const auto t_ret = std::chrono::steady_clock::now();
+    if (!rep.verified() && req.retime) {
+      const bool timeable = rep.count(Verdict::Collision) == 0 && rep.count(Verdict::PositionLimit) == 0;
+      if (!timeable) {
+        res.retime_status = RetimeStatus::NotRetimable;
+      } else {
+        const double max_scale = req.retime_options.max_scale;
+        double lo = 1.0, hi = std::min(2.0, max_scale);
+        bool passed = false;
+        for (;;) {  // doubling up to max_scale, which is itself tried
+          if ((passed = verifyAt(hi, false).verified()) || hi >= max_scale) break;
+          lo = hi;
+          hi = std::min(2.0 * hi, max_scale);
+        }
+        if (!passed) {
+          res.retime_status = RetimeStatus::Infeasible;
+        } else {
+          while ((hi - lo) / hi > req.retime_options.tolerance) {
+            const double mid = 0.5 * (lo + hi);
+            (verifyAt(mid, false).verified() ? hi : lo) = mid;
+          }
+          scale = hi;
+          rep = verifyAt(scale, true);
+          res.retime_status = rep.verified() ? RetimeStatus::Retimed : RetimeStatus::Infeasible;
+        }
+      }
+    }
+    res.times.retiming = since(t_ret);
+    res.retime_factor = scale;
+    dyn.setScale(scale);
+    // Object pose and grasp wrenches at the kept samples.
+    const auto ns = rep.samples.t.size();
+    res.grasp_wrench = MatX::Zero(6 * static_cast<Eigen::Index>(req.carriers.size()), static_cast<Eigen::Index>(ns));
+    std::optional<std::pair<double, dynamics::LoadStatus>> unproducible;  // first sample the grasps cannot carry
+    for (std::size_t i = 0; i < ns; ++i) {
+      dyn.setTime(rep.samples.t[i]);
+      res.object_pose.push_back(dyn.objectPose());
+      if (dyn.split().status != dynamics::LoadStatus::Ok) {
+        if (!unproducible) unproducible = std::make_pair(rep.samples.t[i], dyn.split().status);
+        continue;
+      }
+      for (std::size_t k = 0; k < req.carriers.size(); ++k) {
+        const auto r = static_cast<Eigen::Index>(6 * k), col = static_cast<Eigen::Index>(i);
+        res.grasp_wrench.block<3, 1>(r, col) = dyn.split().grasp[k].f;
+        res.grasp_wrench.block<3, 1>(r + 3, col) = dyn.split().grasp[k].m;
+      }
+    }
+    res.status = rep.verified() ? PipelineStatus::Verified : PipelineStatus::InfeasibleAfterRetiming;
+    if (!rep.verified() && rep.first_violation)
+      res.message = std::string(toString(rep.first_violation->kind)) + " at t = " + num(rep.first_violation->time) +
+                    " s: " + rep.first_violation->name;
+    // Torques were computed without the object where the grasps cannot produce its wrench: such a
+    // trajectory is not executable, whatever the verification says (SPEC §4).
+    if (unproducible) {
+      res.status = PipelineStatus::InfeasibleAfterRetiming;
+      res.message = "the grasps cannot produce the object's wrench at t = " + num(unproducible->first) +
+                    " s (load distribution " + dynamics::toString(unproducible->second) + ")";
+    }
+    res.report = std::move(rep);
+    return res;
+  }
+};
+
+CooperativeProblem::CooperativeProblem(const CollisionModel& model, const CooperativeRequest& request) {
+  request.validate(model);
+  impl_ = std::make_unique<Impl>(model, request);
+}
+CooperativeProblem::~CooperativeProblem() = default;
+bool CooperativeProblem::ready() const { return impl_->ss != nullptr && impl_->setup_result.status == PipelineStatus::Verified; }
+const CooperativeResult& CooperativeProblem::setupResult() const { return impl_->setup_result; }
+const std::shared_ptr<og::SimpleSetup>& CooperativeProblem::setup() const { return impl_->ss; }
+long CooperativeProblem::validityChecks() const { return impl_->c.checks; }
+void CooperativeProblem::resetCounts() { impl_->c.checks = 0; }
+CooperativeResult CooperativeProblem::finish(const og::PathGeometric& path) {
+  CooperativeResult res = impl_->setup_result;
+  res.status = PipelineStatus::NoPath;
+  return impl_->finish(path, std::move(res));
+}
+
 CooperativeResult planCooperative(const CollisionModel& model, const CooperativeRequest& req) {
   const auto t_all = std::chrono::steady_clock::now();
   req.validate(model);
-  CooperativeResult res;
-  Checker c(model, req);
-  c.T_ref_object = makePose(Mat3::Identity(), req.reference).inverse();  // ref_T_object
-  const Pose T_ref_start = req.T_world_object_start * c.T_ref_object.inverse();
-  const Pose T_ref_goal = req.T_world_object_goal * c.T_ref_object.inverse();
-
-  // Start: the given joints must hold the grasps; their IK solution becomes the start.
-  const auto t_ik = std::chrono::steady_clock::now();
-  VecX q_start;
-  for (const CarrierSolver& s : c.solvers) {
-    const Pose target = req.T_world_object_start * s.T_object_grasp;
-    const Vec3 err = toolPose(*s.model, *s.kws, req.start.segment(s.offset, s.model->dof())).translation() -
-                     target.translation();
-    if (err.norm() > req.closure_tolerance) {
-      for (int i = 0; i < model.robotCount(); ++i)
-        if (model.robotOffset(i) == s.offset) res.robot = model.robotName(i);
-      res.status = PipelineStatus::InvalidStart;
-      res.message = "start: robot '" + res.robot + "' does not hold its grasp (" + std::to_string(err.norm()) + " m off)";
-      return res;
-    }
-  }
-  if (!c.valid(req.T_world_object_start, req.start, q_start, 3)) {
-    res.status = PipelineStatus::InvalidStart;
-    res.robot = c.last_robot;
-    res.message = "start: " + (c.last_robot.empty() ? "" : "robot '" + c.last_robot + "' ") + c.last_reason;
-    return res;
-  }
-  c.q_canon_seed = q_start;
-  // Goal: reported per robot (UnreachableGoal names the first robot that cannot reach).
-  VecX q_goal;
-  if (!c.valid(req.T_world_object_goal, q_start, q_goal, 20)) {
-    res.robot = c.last_robot;
-    res.status = c.last_robot.empty() ? PipelineStatus::InvalidGoal : PipelineStatus::UnreachableGoal;
-    res.message = "goal: " + (c.last_robot.empty() ? "" : "robot '" + c.last_robot + "' ") + c.last_reason;
-    return res;
-  }
-  res.times.ik = since(t_ik);
-
-  // Space: SE2 when every carrier is a planar 2R arm in one plane.
-  PoseMap map;
-  map.T_ref_start = T_ref_start;
-  bool planar = true;
-  const Vec3 n0 = model.robot(req.carriers[0].robot).T_world_base.linear().col(2);
-  for (const CarrierSolver& s : c.solvers) {
-    const Pose& B = s.model->T_world_base;
-    planar = planar && s.planar && B.linear().col(2).cross(n0).norm() < 1e-9 &&
-             std::abs(n0.dot(B.translation() - T_ref_start.translation())) < 1e-6;
-  }
-  map.space = planar ? ObjectSpace::SE2 : ObjectSpace::SE3;
-  res.space = map.space;
-  if (planar) {
-    Mat3 R;
-    const Vec3 x = n0.unitOrthogonal();
-    R.col(0) = x, R.col(1) = n0.cross(x), R.col(2) = n0;
-    map.T_W_plane = makePose(R, T_ref_start.translation());
-  }
-
-  ob::StateSpacePtr space;
-  const double mg = req.bounds_margin;
-  if (planar) {
-    auto se2 = std::make_shared<ob::SE2StateSpace>();
-    const Pose G = map.T_W_plane.inverse() * T_ref_goal;
-    ob::RealVectorBounds b(2);
-    b.setLow(0, std::min(0.0, G.translation().x()) - mg), b.setHigh(0, std::max(0.0, G.translation().x()) + mg);
-    b.setLow(1, std::min(0.0, G.translation().y()) - mg), b.setHigh(1, std::max(0.0, G.translation().y()) + mg);
-    se2->setBounds(b);
-    space = se2;
-  } else {
-    auto se3 = std::make_shared<ob::SE3StateSpace>();
-    ob::RealVectorBounds b(3);
-    for (int a = 0; a < 3; ++a) {
-      b.setLow(a, std::min(T_ref_start.translation()[a], T_ref_goal.translation()[a]) - mg);
-      b.setHigh(a, std::max(T_ref_start.translation()[a], T_ref_goal.translation()[a]) + mg);
-    }
-    se3->setBounds(b);
-    const Eigen::Quaterniond r0(T_ref_start.linear()), r1(T_ref_goal.linear());
-    const double tilt = req.max_tilt;
-    se3->setStateSamplerAllocator(
-        [r0, r1, tilt](const ob::StateSpace* s) { return std::make_shared<TiltSampler>(s, r0, r1, tilt); });
-    space = se3;
-  }
   const ompl::msg::LogLevel level = ompl::msg::getLogLevel();
   ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
+  struct Restore {
+    ompl::msg::LogLevel l;
+    ~Restore() { ompl::msg::setLogLevel(l); }
+  } restore{level};
   if (req.seed != 0) ompl::RNG::setSeed(req.seed);  // before any OMPL object of this query (docs/planning.md §Seeds)
-  og::SimpleSetup ss(space);
-  const ob::SpaceInformationPtr si = ss.getSpaceInformation();
-  ss.setStateValidityChecker([&](const ob::State* s) {
-    VecX q;
-    return c.valid(map.toPose(s) * c.T_ref_object, c.q_canon_seed, q);
-  });
-  si->setMotionValidator(std::make_shared<CoopMotionValidator>(si, c, map));
-  ob::ScopedState<> start(space), goal(space);
-  map.fromPose(T_ref_start, start.get());
-  if (!map.fromPose(T_ref_goal, goal.get())) {
-    ompl::msg::setLogLevel(level);
-    res.status = PipelineStatus::UnreachableGoal;
-    res.message = "goal: the object's goal pose leaves the planar arms' plane";
-    return res;
-  }
-  ss.setStartAndGoalStates(start, goal, 1e-9);
-  ss.setPlanner(makeOmplPlanner(req.planner, si, req.params));
+  CooperativeProblem problem(model, req);
+  CooperativeResult res = problem.setupResult();
+  if (!problem.ready()) return res;
+  og::SimpleSetup& ss = *problem.setup();
+  ss.setPlanner(makeOmplPlanner(req.planner, ss.getSpaceInformation(), req.params));
   ss.setup();
   const auto t_plan = std::chrono::steady_clock::now();
   const ob::PlannerStatus st = ss.solve(req.time_limit);
   res.times.plan = since(t_plan);
   if (st != ob::PlannerStatus::EXACT_SOLUTION) {
-    ompl::msg::setLogLevel(level);
     res.status = PipelineStatus::NoPath;
     res.message = "no object path within " + std::to_string(req.time_limit) + " s";
-    res.validity_checks = c.checks;
+    res.validity_checks = problem.validityChecks();
     return res;
   }
   const auto t_simp = std::chrono::steady_clock::now();
   if (req.simplify) ss.simplifySolution();
-  ompl::msg::setLogLevel(level);
   res.times.simplify = since(t_simp);
-  std::vector<Pose> refs;
-  for (const ob::State* s : ss.getSolutionPath().getStates()) refs.push_back(map.toPose(s));
-  refs.front() = T_ref_start;
-  refs.back() = T_ref_goal;
-
-  // Time law and knots.
-  const auto t_law = std::chrono::steady_clock::now();
-  auto motion = std::make_shared<CooperativeMotion>();
-  if (!CooperativeBuilder::build(req, c, refs, q_start, *motion)) {
-    res.status = PipelineStatus::NoPath;
-    res.message = "timed object path, between IK knots: " + (c.last_robot.empty() ? "" : "robot '" + c.last_robot + "' ") +
-                  c.last_reason;
-    return res;
-  }
-  res.motion = motion;
-  res.times.time_law = since(t_law);
-  res.validity_checks = c.checks;
-
-  // Verification and retiming by uniform time scaling (bisection on s; collision once, at the end).
-  CooperativeDynamics dyn(model, req, motion);
-  auto verifyAt = [&](double scale, bool collision) {
-    dyn.setScale(scale);
-    VerifyOptions o = req.verify;
-    o.check_collision = collision;
-    o.collision.object = c.creq.object;
-    const TrajectorySampler sampler = [&](double t, Eigen::Ref<VecX> q, Eigen::Ref<VecX> qd, Eigen::Ref<VecX> qdd) {
-      motion->evaluateJoints(t, scale, q, qd, qdd);
-      dyn.setTime(t);
-    };
-    return verify(model, &dyn, sampler, motion->duration(scale), o);
-  };
-  const auto t_ver = std::chrono::steady_clock::now();
-  VerificationReport rep = verifyAt(1.0, true);
-  res.times.verification = since(t_ver);
-  double scale = 1.0;
-  const auto t_ret = std::chrono::steady_clock::now();
-  if (!rep.verified() && req.retime) {
-    const bool timeable = rep.count(Verdict::Collision) == 0 && rep.count(Verdict::PositionLimit) == 0;
-    if (!timeable) {
-      res.retime_status = RetimeStatus::NotRetimable;
-    } else {
-      const double max_scale = req.retime_options.max_scale;
-      double lo = 1.0, hi = std::min(2.0, max_scale);
-      bool passed = false;
-      for (;;) {  // doubling up to max_scale, which is itself tried
-        if ((passed = verifyAt(hi, false).verified()) || hi >= max_scale) break;
-        lo = hi;
-        hi = std::min(2.0 * hi, max_scale);
-      }
-      if (!passed) {
-        res.retime_status = RetimeStatus::Infeasible;
-      } else {
-        while ((hi - lo) / hi > req.retime_options.tolerance) {
-          const double mid = 0.5 * (lo + hi);
-          (verifyAt(mid, false).verified() ? hi : lo) = mid;
-        }
-        scale = hi;
-        rep = verifyAt(scale, true);
-        res.retime_status = rep.verified() ? RetimeStatus::Retimed : RetimeStatus::Infeasible;
-      }
-    }
-  }
-  res.times.retiming = since(t_ret);
-  res.retime_factor = scale;
-  dyn.setScale(scale);
-  // Object pose and grasp wrenches at the kept samples.
-  const auto ns = rep.samples.t.size();
-  res.grasp_wrench = MatX::Zero(6 * static_cast<Eigen::Index>(req.carriers.size()), static_cast<Eigen::Index>(ns));
-  std::optional<std::pair<double, dynamics::LoadStatus>> unproducible;  // first sample the grasps cannot carry
-  for (std::size_t i = 0; i < ns; ++i) {
-    dyn.setTime(rep.samples.t[i]);
-    res.object_pose.push_back(dyn.objectPose());
-    if (dyn.split().status != dynamics::LoadStatus::Ok) {
-      if (!unproducible) unproducible = std::make_pair(rep.samples.t[i], dyn.split().status);
-      continue;
-    }
-    for (std::size_t k = 0; k < req.carriers.size(); ++k) {
-      const auto r = static_cast<Eigen::Index>(6 * k), col = static_cast<Eigen::Index>(i);
-      res.grasp_wrench.block<3, 1>(r, col) = dyn.split().grasp[k].f;
-      res.grasp_wrench.block<3, 1>(r + 3, col) = dyn.split().grasp[k].m;
-    }
-  }
-  res.status = rep.verified() ? PipelineStatus::Verified : PipelineStatus::InfeasibleAfterRetiming;
-  if (!rep.verified() && rep.first_violation)
-    res.message = std::string(toString(rep.first_violation->kind)) + " at t = " + num(rep.first_violation->time) +
-                  " s: " + rep.first_violation->name;
-  // Torques were computed without the object where the grasps cannot produce its wrench: such a
-  // trajectory is not executable, whatever the verification says (SPEC §4).
-  if (unproducible) {
-    res.status = PipelineStatus::InfeasibleAfterRetiming;
-    res.message = "the grasps cannot produce the object's wrench at t = " + num(unproducible->first) +
-                  " s (load distribution " + dynamics::toString(unproducible->second) + ")";
-  }
-  res.report = std::move(rep);
+  const StageTimes times = res.times;
+  res = problem.finish(ss.getSolutionPath());
+  res.times.ik = times.ik, res.times.plan = times.plan, res.times.simplify = times.simplify;
   res.times.total = since(t_all);
   return res;
 }
@@ -688,22 +881,24 @@ CooperativeRequest cooperativeRequestFromScene(const Scene& scene, const Collisi
       if (name == k.grasp) c.T_object_grasp = T;
     r.carriers.push_back(c);
   }
-  // The collision model places the object from the first carrier's tool, which a ball joint
-  // does not fix: with a ball first grasp the object is left out of the collision checks, so a
-  // scene with obstacles would be planned blind to the object's contacts. Refused.
-  if (!r.carriers.front().rigid && !scene.collision.obstacles.empty())
-    throw std::invalid_argument(scene.source + ": object '" + o.name + "': carried_by: the first carrier ('" +
-                                o.carriers.front().robot +
-                                "') has a ball grasp, so the object's collisions with the " +
+  // Verification moves the object with the first rigid carrier (the collision model's holder).
+  // With ball grasps only, no carrier's joints fix the object's orientation, so verification
+  // would be blind to the object's contacts between its checked states: with obstacles, refused.
+  if (!objectPlacedByCarrier(r.carriers) && !scene.collision.obstacles.empty())
+    throw std::invalid_argument(scene.source + ": object '" + o.name +
+                                "': carried_by: every grasp is a ball grasp, so the object's collisions with the " +
                                 std::to_string(scene.collision.obstacles.size()) +
-                                " obstacle(s) cannot be checked; list a rigid grasp first");
+                                " obstacle(s) cannot be verified between samples; make one grasp rigid");
   r.object = dynamics::RigidObject::fromScene(o);
   r.start = scene.start();
   if (ot.start) {
     r.T_world_object_start = *ot.start;
   } else {
-    const CooperativeCarrier& c = r.carriers.front();
-    if (!c.rigid) throw std::invalid_argument(scene.source + ": task.object.start: needed when the first grasp is a ball joint");
+    // From the start joints of the first rigid carrier (its tool fixes the object's pose).
+    const auto it = std::find_if(r.carriers.begin(), r.carriers.end(), [](const CooperativeCarrier& k) { return k.rigid; });
+    if (it == r.carriers.end())
+      throw std::invalid_argument(scene.source + ": task.object.start: needed when every grasp is a ball grasp");
+    const CooperativeCarrier& c = *it;
     const RobotModel& m = model.robot(c.robot);
     KinematicsWorkspace kws(m);
     r.T_world_object_start = dynamics::objectPoseFromGrasp(
@@ -719,6 +914,9 @@ CooperativeRequest cooperativeRequestFromScene(const Scene& scene, const Collisi
   r.time_limit = p.time_limit;
   r.simplify = p.simplify;
   r.verify.sample_rate = scene.task.time_law.sample_rate;
+  // Knots at least as dense as the output samples (the splines between knots close the chain
+  // only approximately; at 1 kHz to ~1e-9 m, docs/cooperative.md).
+  r.knot_rate = std::max(r.knot_rate, r.verify.sample_rate);
   return r;
 }
 

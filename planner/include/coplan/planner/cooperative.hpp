@@ -7,7 +7,11 @@
 // path parameter per segment (point to point), sampled into IK knots (branch-consistent,
 // clamped cubic splines between knots), and every robot's torques are verified under the load
 // distributed by the minimum-norm split (dynamics::LoadDistributor), with uniform retiming.
-// docs/cooperative.md §Cooperative planning justifies the design.
+// Redundant carriers (a 7-axis arm, or a 6-axis arm with a ball grasp) are resolved by
+// continuation IK with a posture objective (the joint-range-weighted distance to the start
+// joints), which makes each state's joints a function of the object pose on a branch; the
+// object is in every state check at its planned pose (CollisionRequest::object_pose).
+// docs/cooperative.md §Cooperative planning and §Redundant carriers justify the design.
 
 #include <cstdint>
 #include <map>
@@ -19,6 +23,11 @@
 #include "coplan/geometry/scene.hpp"
 #include "coplan/planner/pipeline.hpp"
 
+namespace ompl::geometric {
+class SimpleSetup;
+class PathGeometric;
+}  // namespace ompl::geometric
+
 namespace coplan::planner {
 
 struct CooperativeCarrier {
@@ -26,6 +35,10 @@ struct CooperativeCarrier {
   Pose T_object_grasp = Pose::Identity();  ///< object_T_grasp [2.45]
   bool rigid = true;                      ///< false: ball joint (force only, position-only IK)
 };
+
+/// True when a carrier holds the object rigidly: the scene's collision model then moves the
+/// object with the first such carrier (verification's placement of the object).
+bool objectPlacedByCarrier(const std::vector<CooperativeCarrier>& carriers);
 
 enum class ObjectSpace { SE2, SE3 };
 const char* toString(ObjectSpace s);
@@ -49,6 +62,10 @@ struct CooperativeRequest {
   double max_tilt = 0.5;       ///< rad, SE3 orientation samples within this of the start-goal slerp
   double step = 0.01;          ///< m (reference point) and 2 step rad: motion-check resolution
   double max_joint_step = 0.1;  ///< rad (m): larger IK jumps between neighbours break the branch
+  /// m: the planner's state checks (not verification) count pairs closer than this as
+  /// colliding, so that its discrete motion checks (every `step`) keep clear of contacts between
+  /// their states; 0 checks plain contact.
+  double planning_margin = 0.01;
   double knot_rate = 100.0;    ///< Hz, IK knots of the timed motion
   double closure_tolerance = 1e-4;  ///< m: start joints must hold the grasps this well
 
@@ -134,6 +151,33 @@ struct CooperativeResult {
   MatX grasp_wrench;
   long validity_checks = 0;
   StageTimes times;
+};
+
+/// The OMPL problem planCooperative solves (the object's pose space, its validity checker and
+/// branch-consistent motion validator), for tools that drive OMPL themselves (runBenchmark),
+/// and the rest of the pipeline for a path found on it. Keeps a reference to `model`. The
+/// constructor solves the start and goal IK: when they fail, ready() is false and
+/// setupResult() says why (InvalidStart, UnreachableGoal, InvalidGoal). Seed OMPL's RNG
+/// (ompl::RNG::setSeed) before constructing it for reproducible runs.
+class CooperativeProblem {
+ public:
+  /// Throws std::invalid_argument as planCooperative.
+  CooperativeProblem(const CollisionModel& model, const CooperativeRequest& request);
+  ~CooperativeProblem();
+  CooperativeProblem(const CooperativeProblem&) = delete;
+  CooperativeProblem& operator=(const CooperativeProblem&) = delete;
+  bool ready() const;
+  const CooperativeResult& setupResult() const;  ///< status Verified when ready (no path yet)
+  /// SimpleSetup with start and goal set, no planner (null when not ready).
+  const std::shared_ptr<ompl::geometric::SimpleSetup>& setup() const;
+  long validityChecks() const;  ///< IK + collision state checks since construction / resetCounts
+  void resetCounts();
+  /// Time law, IK knots, verification and retiming of a path of setup()'s space.
+  CooperativeResult finish(const ompl::geometric::PathGeometric& path);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
 };
 
 /// Runs plan → time law → IK knots → verification → retiming. Throws std::invalid_argument on
