@@ -887,10 +887,15 @@ bool checkImpl(const ModelImpl& m, WsImpl& w, const Eigen::Ref<const VecX>& q, c
                         m.elements[p.b].bound.radius;
       w.order.emplace_back(i == w.distance_hint ? -std::numeric_limits<double>::infinity() : lb, i);
     }
-    std::sort(w.order.begin(), w.order.end());
+    // A min-heap (linear to build; with many obstacles a query pops only the near pairs).
+    const auto later = [](const std::pair<double, int>& x, const std::pair<double, int>& y) { return x > y; };
+    std::make_heap(w.order.begin(), w.order.end(), later);
     double best = std::numeric_limits<double>::infinity();
     int closest = -1;
-    for (const auto& [lb, i] : w.order) {
+    while (!w.order.empty()) {
+      std::pop_heap(w.order.begin(), w.order.end(), later);
+      const auto [lb, i] = w.order.back();
+      w.order.pop_back();
       if (lb >= best) break;
       const PairEntry& p = m.pairs[static_cast<std::size_t>(i)];
       if (std::isfinite(best) &&
