@@ -40,6 +40,38 @@ std::string real(double v) {
   return buf;
 }
 
+/// OMPL's SimpleSetup::simplifySolution(), as OMPL's Benchmark runs it, but guarded: its last
+/// step, PathGeometric::checkAndRepair, overwrites a waypoint with random nearby samples when a
+/// segment fails a re-check and leaves the last sample in place when no repair is found, so the
+/// simplified path can contain a segment no validator accepted (seen on MotionBenchMaker
+/// box_panda: a borderline segment accepted once at 0.1 mm, rejected on the re-check). A
+/// simplified path that fails PathGeometric::check() is replaced by the planner's path, which
+/// every motion check accepted. Writes OMPL's simplification properties for the returned path
+/// (the strict check with 4x the segment count factor, as OMPL: it matters to the discrete
+/// validator only) and "simplification reverted". Returns true when reverted.
+bool simplifyGuarded(og::SimpleSetup& ss, ompl::tools::Benchmark::RunProperties& run) {
+  auto* path = ss.getProblemDefinition()->getSolutionPath()->as<og::PathGeometric>();
+  const og::PathGeometric raw(*path);
+  const auto ts = Clock::now();
+  ss.simplifySolution();
+  const double t_simp = since(ts);
+  const bool simplified_ok = path->check();
+  if (!simplified_ok) *path = raw;
+  run["simplification time REAL"] = real(t_simp);
+  run["simplification reverted BOOLEAN"] = simplified_ok ? "0" : "1";
+  run["simplified solution length REAL"] = real(path->length());
+  run["simplified solution smoothness REAL"] = real(path->smoothness());
+  run["simplified solution clearance REAL"] = real(path->clearance());
+  run["simplified solution segments INTEGER"] = std::to_string(path->getStateCount() - 1);
+  run["simplified correct solution BOOLEAN"] = simplified_ok || path->check() ? "1" : "0";
+  ob::StateSpace& space = *ss.getStateSpace();
+  const unsigned factor = space.getValidSegmentCountFactor();
+  space.setValidSegmentCountFactor(factor * 4);
+  run["simplified correct solution strict BOOLEAN"] = path->check() ? "1" : "0";
+  space.setValidSegmentCountFactor(factor);
+  return !simplified_ok;
+}
+
 // "NAME" or "NAME:key=value,key=value".
 std::pair<std::string, std::map<std::string, std::string>> plannerSpec(const std::string& spec) {
   const auto colon = spec.find(':');
@@ -121,11 +153,12 @@ BenchmarkResult runCooperativeBenchmark(const Scene& scene, const CollisionModel
     for (const std::string& k : runPropertyKeys()) run[k] = "";  // NULL unless set below
     BenchmarkRun br;
     br.planner = planner->getName();
-    run["collision checks INTEGER"] = std::to_string(problem.validityChecks());
     if (auto it = run.find("time REAL"); it != run.end()) br.time = std::atof(it->second.c_str());
     const ob::ProblemDefinitionPtr pdef = ss.getProblemDefinition();
     br.solved = pdef->hasExactSolution();
     std::string status = "no path";
+    if (br.solved && opt.simplify) br.simplification_reverted = simplifyGuarded(ss, run);
+    run["collision checks INTEGER"] = std::to_string(problem.validityChecks());
     if (br.solved) {
       const auto* path = pdef->getSolutionPath()->as<og::PathGeometric>();
       run["path waypoints INTEGER"] = std::to_string(path->getStateCount());
@@ -170,6 +203,7 @@ BenchmarkResult runCooperativeBenchmark(const Scene& scene, const CollisionModel
           run["recheck states INTEGER"] = std::to_string(states);
         }
       }
+      if (br.simplification_reverted) status += ", simplification reverted";
       if (br.recheck_collision || br.fine_collision) status += ", RECHECK COLLISION";
     }
     result.runs.push_back(br);
@@ -183,7 +217,8 @@ BenchmarkResult runCooperativeBenchmark(const Scene& scene, const CollisionModel
     }
   });
   ompl::tools::Benchmark::Request breq(opt.time_limit, opt.memory_limit, static_cast<unsigned>(runs), 0.05,
-                                       /*displayProgress=*/false, /*saveConsoleOutput=*/false, opt.simplify);
+                                       /*displayProgress=*/false, /*saveConsoleOutput=*/false,
+                                       /*simplify=*/false);  // done in the post-run event, guarded
   bench.benchmark(breq);
   if (!log_path.empty()) {
     if (!bench.saveResultsToFile(log_path.c_str())) throw std::runtime_error(log_path + ": cannot write the OMPL log");
@@ -332,39 +367,15 @@ BenchmarkResult runBenchmark(const Scene& scene, const std::string& experiment, 
     ++run_index;
     BenchmarkRun br;
     br.planner = planner->getName();
-    const CheckCounts counts = problem.counts();
-    run["collision checks INTEGER"] = std::to_string(counts.total());
-    run["motion checks INTEGER"] = std::to_string(counts.motions);
     if (auto it = run.find("time REAL"); it != run.end()) br.time = std::atof(it->second.c_str());
     const ob::ProblemDefinitionPtr pdef = ss.getProblemDefinition();
     br.solved = pdef->hasExactSolution();
     std::string status = "no path";
-    if (br.solved && opt.simplify) {
-      // OMPL's SimpleSetup::simplifySolution(), as Benchmark would run it, but guarded: its last
-      // step, PathGeometric::checkAndRepair, overwrites a waypoint with random nearby samples
-      // when a segment fails a re-check and leaves the last sample in place when no repair is
-      // found, so the simplified path can contain a segment no validator accepted (seen on
-      // MotionBenchMaker box_panda: a borderline segment accepted once at 0.1 mm, rejected on
-      // the re-check). A simplified path that fails PathGeometric::check() is replaced by the
-      // planner's path, which every motion check accepted; "simplification reverted" says so.
-      auto* path = pdef->getSolutionPath()->as<og::PathGeometric>();
-      const og::PathGeometric raw(*path);
-      const auto ts = Clock::now();
-      ss.simplifySolution();
-      const double t_simp = since(ts);
-      const bool simplified_ok = path->check();
-      if (!simplified_ok) *path = raw;
-      run["simplification time REAL"] = real(t_simp);
-      run["simplification reverted BOOLEAN"] = simplified_ok ? "0" : "1";
-      run["simplified solution length REAL"] = real(path->length());
-      run["simplified solution smoothness REAL"] = real(path->smoothness());
-      run["simplified solution clearance REAL"] = real(path->clearance());
-      run["simplified solution segments INTEGER"] = std::to_string(path->getStateCount() - 1);
-      const std::string correct = path->check() ? "1" : "0";
-      run["simplified correct solution BOOLEAN"] = correct;
-      run["simplified correct solution strict BOOLEAN"] = correct;  // the validators have no resolution factor
-      br.simplification_reverted = !simplified_ok;
-    }
+    if (br.solved && opt.simplify) br.simplification_reverted = simplifyGuarded(ss, run);
+    // Counted after the simplification, as OMPL's Benchmark did (solve + simplification + checks).
+    const CheckCounts counts = problem.counts();
+    run["collision checks INTEGER"] = std::to_string(counts.total());
+    run["motion checks INTEGER"] = std::to_string(counts.motions);
     if (br.solved) {
       const auto* path = pdef->getSolutionPath()->as<og::PathGeometric>();
       const int n = model.dof();

@@ -325,7 +325,8 @@ inline void setParams(ob::Planner& planner, const std::string& name, const std::
   }
 }
 
-// coplan's default `range` (OMPL: the longest motion a tree planner adds at once) in joint
+// coplan's default `range` (OMPL: the longest motion a tree planner adds at once; LazyPRM's
+// longest roadmap edge) in joint
 // space: 1 (rad, for revolute joints) unless OMPL's own default, 0.2 x the space's maximum
 // extent, is shorter; only when the user gives none. A certified motion check costs more the
 // longer the motion, and long extensions through clutter are mostly rejected: on the
