@@ -178,6 +178,7 @@ TEST(Benchmark, ReturnedPathsPassTheirChecksAfterSimplification) {
   const fs::path dir = tempDir("simplify");
   const fs::path log = dir / "box_panda__0011.log";
   BenchmarkOptions o;
+  o.planners = {"RRTConnect:range=0"};  // OMPL's own default range, as in that campaign
   o.seed = 197976;  // the campaign seed of that problem (1 + 7919 * 25) in a table_pick + box run
   o.trajectory = false;
   const BenchmarkResult r = runBenchmark(s, "box_panda/0011", "box_panda", 3, log.string(), o);
@@ -191,6 +192,9 @@ TEST(Benchmark, ReturnedPathsPassTheirChecksAfterSimplification) {
     EXPECT_FALSE(run.fine_collision);
   }
   EXPECT_GE(solved, 2);
+  // The case above (its run 1) must still be exercised; if a change of the planner or of the
+  // motion check moves it, find another seed whose simplified path fails check().
+  EXPECT_GE(reverted, 1) << "the regression case no longer reaches the guard";
   const std::string text = readAll(log);
   EXPECT_NE(text.find("simplification reverted BOOLEAN"), std::string::npos);
   std::printf("solved %d of 3, simplification reverted in %d\n", solved, reverted);
