@@ -203,10 +203,9 @@ double separatingGap(const ShapeEntry& a, const Pose& Ta, const ShapeEntry& b, c
   return -support(b, Tb, -n) - support(a, Ta, n) - kGapTolerance;
 }
 
-// False when the sphere (world centre c, radius r) certainly does not reach the primitive shape
-// at T_world_shape (analytic distance for boxes, spheres, capsules and cylinders; meshes: true).
-bool sphereMayTouch(const ShapeEntry& e, const Pose& T_world_shape, const Vec3& c, double r) {
-  const Vec3 p = T_world_shape.linear().transpose() * (c - T_world_shape.translation());
+// False when the sphere (centre p in the shape's frame, radius r) certainly does not reach the
+// primitive shape (analytic distance for boxes, spheres, capsules and cylinders; meshes: true).
+bool sphereMayTouchLocal(const ShapeEntry& e, const Vec3& p, double r) {
   switch (e.type) {
     case ShapeType::Box: return (p.cwiseAbs() - e.half).cwiseMax(0.0).squaredNorm() <= r * r;
     case ShapeType::Sphere: return p.squaredNorm() <= (r + e.radius) * (r + e.radius);
@@ -223,10 +222,9 @@ bool sphereMayTouch(const ShapeEntry& e, const Pose& T_world_shape, const Vec3& 
   }
 }
 
-// Euclidean distance from point c (world) to the solid primitive at T_world_shape (0 inside):
+// Euclidean distance from point p (in the shape's frame) to the solid primitive (0 inside):
 // exact for boxes, spheres, capsules and cylinders. Not for meshes (callers use sphere covers).
-double pointShapeDistance(const ShapeEntry& e, const Pose& T_world_shape, const Vec3& c) {
-  const Vec3 p = T_world_shape.linear().transpose() * (c - T_world_shape.translation());
+double pointShapeDistanceLocal(const ShapeEntry& e, const Vec3& p) {
   switch (e.type) {
     case ShapeType::Box: return (p.cwiseAbs() - e.half).cwiseMax(0.0).norm();
     case ShapeType::Sphere: return std::max(p.norm() - e.radius, 0.0);
@@ -241,6 +239,11 @@ double pointShapeDistance(const ShapeEntry& e, const Pose& T_world_shape, const 
     }
     default: return 0.0;
   }
+}
+
+// The same for a point c in the world and the primitive at T_world_shape.
+double pointShapeDistance(const ShapeEntry& e, const Pose& T_world_shape, const Vec3& c) {
+  return pointShapeDistanceLocal(e, T_world_shape.linear().transpose() * (c - T_world_shape.translation()));
 }
 
 // Closest point (world) of the solid primitive at T_world_shape to the point c outside it;
@@ -606,11 +609,14 @@ bool spheresOverlap(const ModelImpl& m, WsImpl& w, const PairEntry& p, double ma
 }
 
 // True when some sphere of element E (world centres in w) may reach shape `s` at T_world_shape.
-bool spheresMayTouchShape(const ModelImpl& m, const WsImpl& w, const Element& E, const ShapeEntry& s,
+// E's spheres are taken in E's frame and moved into the shape's frame by one transform (no world
+// centres needed).
+bool spheresMayTouchShape(const ModelImpl& m, const Pose& T_world_E, const Element& E, const ShapeEntry& s,
                           const Pose& T_world_shape, double margin) {
   if (s.type == ShapeType::Mesh) return true;
+  const Pose T_shape_E = T_world_shape.inverse(Eigen::Isometry) * T_world_E;
   for (int i = E.sphere_begin; i < E.sphere_end; ++i) {
-    if (sphereMayTouch(s, T_world_shape, w.centres[i], m.spheres[i].radius + margin)) return true;
+    if (sphereMayTouchLocal(s, T_shape_E * m.spheres[i].center, m.spheres[i].radius + margin)) return true;
   }
   return false;
 }
@@ -632,12 +638,13 @@ bool cascadeOverlap(const ModelImpl& m, WsImpl& w, const PairEntry& p, double ma
   const double rb = A->bound.radius + B->bound.radius + margin;
   if ((w.bound_centres[a_id] - w.bound_centres[b_id]).squaredNorm() > rb * rb) return false;
   const Pose& TB = w.T_world_element[b_id];
-  sphereCentres(m, w, a_id);
+  const Pose& TA = w.T_world_element[a_id];
   for (const ShapeEntry& sb : B->shapes) {
-    const Pose Tb = TB * sb.T_element_shape;
+    // A's spheres in sb's frame: one transform per shape instead of world centres.
+    const Pose T_b_A = (TB * sb.T_element_shape).inverse(Eigen::Isometry) * TA;
     for (int i = A->sphere_begin; i < A->sphere_end; ++i) {
       ++tests;
-      if (sphereMayTouch(sb, Tb, w.centres[i], m.spheres[i].radius + margin)) return true;
+      if (sphereMayTouchLocal(sb, T_b_A * m.spheres[i].center, m.spheres[i].radius + margin)) return true;
     }
   }
   return false;
@@ -667,19 +674,17 @@ bool exactCollide(const ModelImpl& m, WsImpl& w, const PairEntry& p, double marg
   const Pose& TA = w.T_world_element[p.a];
   const Pose& TB = w.T_world_element[p.b];
   const std::size_t nb = B.shapes.size();
-  sphereCentres(m, w, p.a);
-  sphereCentres(m, w, p.b);
   for (std::size_t ia = 0; ia < A.shapes.size(); ++ia) {
     const ShapeEntry& sa = A.shapes[ia];
     const Vec3 ca = TA * sa.bound.center;
     const Pose Ta = TA * sa.T_element_shape;
-    if (!spheresMayTouchShape(m, w, B, sa, Ta, margin)) continue;
+    if (!spheresMayTouchShape(m, TB, B, sa, Ta, margin)) continue;
     for (std::size_t ib = 0; ib < nb; ++ib) {
       const ShapeEntry& sb = B.shapes[ib];
       const double r = sa.bound.radius + sb.bound.radius + margin;
       if ((ca - TB * sb.bound.center).squaredNorm() > r * r) continue;
       const Pose Tb = TB * sb.T_element_shape;
-      if (!spheresMayTouchShape(m, w, A, sb, Tb, margin)) continue;
+      if (!spheresMayTouchShape(m, TA, A, sb, Tb, margin)) continue;
       if (dirs && dirs[ia * nb + ib].squaredNorm() > 0.0 &&
           separatingGap(sa, Ta, sb, Tb, Ta.linear() * dirs[ia * nb + ib]) > margin)
         continue;
@@ -1107,8 +1112,8 @@ double certifiedPairBound(const ModelImpl& m, WsImpl& w, int pi, double target, 
   bool full = true;  // lb1 is the minimum over all sphere terms (a true lower bound)
   if (B->analytic) {
     const Pose& TB = w.T_world_element[b_id];
+    const Pose& TA = w.T_world_element[a_id];
     const Vec3& ca = w.bound_centres[a_id];
-    sphereCentres(m, w, a_id);
     for (const ShapeEntry& sb : B->shapes) {
       const double lbs = (ca - TB * sb.bound.center).norm() - A->bound.radius - sb.bound.radius;
       if (lbs > target) {
@@ -1123,9 +1128,10 @@ double certifiedPairBound(const ModelImpl& m, WsImpl& w, int pi, double target, 
         lb1 = std::min(lb1, lbe);
         continue;
       }
+      const Pose T_b_A = Tb.inverse(Eigen::Isometry) * TA;  // A's spheres in sb's frame
       for (int i = A->sphere_begin; i < A->sphere_end; ++i) {
         ++res.sphere_tests;
-        lb1 = std::min(lb1, pointShapeDistance(sb, Tb, w.centres[i]) - m.spheres[i].radius);
+        lb1 = std::min(lb1, pointShapeDistanceLocal(sb, T_b_A * m.spheres[i].center) - m.spheres[i].radius);
       }
       if (lb1 <= contact) {
         full = false;
