@@ -18,6 +18,7 @@
 #include "coplan/geometry/scene.hpp"
 #include "coplan/planner/benchmark.hpp"
 #include "coplan/planner/ompl_setup.hpp"
+#include "time_scale.hpp"
 
 namespace coplan::planner {
 namespace {
@@ -180,6 +181,7 @@ TEST(Benchmark, ReturnedPathsPassTheirChecksAfterSimplification) {
   BenchmarkOptions o;
   o.planners = {"RRTConnect:range=0"};  // OMPL's own default range, as in that campaign
   o.seed = 197976;  // the campaign seed of that problem (1 + 7919 * 25) in a table_pick + box run
+  o.time_limit = 1.0 * test::timeScale();  // the campaign's 1 s (sanitizer builds: scaled)
   o.trajectory = false;
   const BenchmarkResult r = runBenchmark(s, "box_panda/0011", "box_panda", 3, log.string(), o);
   ASSERT_EQ(r.runs.size(), 3u);
@@ -214,7 +216,7 @@ TEST(Benchmark, CertifiedPathsVerifyWhenTimedPointToPoint) {
   BenchmarkOptions o;
   o.planners = {"RRTConnect:range=0"};  // OMPL's own default range, as in that campaign
   o.seed = 158381;                      // 1 + 7919 * 20: the campaign seed of that problem
-  o.time_limit = 5.0;
+  o.time_limit = 5.0 * test::timeScale();
   o.recheck = false;
   const BenchmarkResult r = runBenchmark(s, "bookshelf_tall_ur5/0006", "bookshelf_tall_ur5", 2, "", o);
   ASSERT_EQ(r.runs.size(), 2u);
