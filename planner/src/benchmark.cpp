@@ -47,9 +47,10 @@ std::string real(double v) {
 /// box_panda: a borderline segment accepted once at 0.1 mm, rejected on the re-check). A
 /// simplified path that fails PathGeometric::check() is replaced by the planner's path, which
 /// every motion check accepted. Writes OMPL's simplification properties for the returned path
-/// (the strict check with 4x the segment count factor, as OMPL: it matters to the discrete
-/// validator only) and "simplification reverted". Returns true when reverted.
-bool simplifyGuarded(og::SimpleSetup& ss, ompl::tools::Benchmark::RunProperties& run) {
+/// (the strict check with 4x the segment count factor, as OMPL, run only for a validator that
+/// depends on it: `discrete`, OMPL's DiscreteMotionValidator; the others give the same answer)
+/// and "simplification reverted". Returns true when reverted.
+bool simplifyGuarded(og::SimpleSetup& ss, ompl::tools::Benchmark::RunProperties& run, bool discrete) {
   auto* path = ss.getProblemDefinition()->getSolutionPath()->as<og::PathGeometric>();
   const og::PathGeometric raw(*path);
   const auto ts = Clock::now();
@@ -63,13 +64,61 @@ bool simplifyGuarded(og::SimpleSetup& ss, ompl::tools::Benchmark::RunProperties&
   run["simplified solution smoothness REAL"] = real(path->smoothness());
   run["simplified solution clearance REAL"] = real(path->clearance());
   run["simplified solution segments INTEGER"] = std::to_string(path->getStateCount() - 1);
-  run["simplified correct solution BOOLEAN"] = simplified_ok || path->check() ? "1" : "0";
-  ob::StateSpace& space = *ss.getStateSpace();
-  const unsigned factor = space.getValidSegmentCountFactor();
-  space.setValidSegmentCountFactor(factor * 4);
-  run["simplified correct solution strict BOOLEAN"] = path->check() ? "1" : "0";
-  space.setValidSegmentCountFactor(factor);
+  const bool correct = simplified_ok || path->check();
+  bool strict = correct;
+  if (discrete) {
+    ob::StateSpace& space = *ss.getStateSpace();
+    const unsigned factor = space.getValidSegmentCountFactor();
+    space.setValidSegmentCountFactor(factor * 4);
+    strict = path->check();
+    space.setValidSegmentCountFactor(factor);
+  }
+  run["simplified correct solution BOOLEAN"] = correct ? "1" : "0";
+  run["simplified correct solution strict BOOLEAN"] = strict ? "1" : "0";
   return !simplified_ok;
+}
+
+// The two re-checks of a returned path (docs/benchmarking.md): conservative advancement on the
+// exact geometry, contact below 0.05 mm (the certified planner keeps 0.1 mm, so FCL's ~1e-6 m
+// distance tolerance cannot turn a certified path into a flagged one), and the displacement
+// bound at clearance / recheck_factor.
+struct Rechecks {
+  MotionRequest ca, fine;
+  explicit Rechecks(const BenchmarkOptions& opt) {
+    ca.resolution = MotionResolution::ConservativeAdvancement;
+    ca.collision.level = CheckLevel::Cascade;
+    ca.min_clearance = 5e-5;
+    fine.resolution = MotionResolution::DisplacementBound;
+    fine.max_displacement = opt.clearance / opt.recheck_factor;
+    fine.collision.level = CheckLevel::Cascade;
+  }
+};
+
+// Status words shared by both drivers, then the progress line
+// ("EXP: run 3/10 RRTConnect: solved in 0.0021 s, verified; elapsed 1.2 s").
+void reportRun(const BenchmarkOptions& opt, const std::string& experiment, int run_index, int total,
+               const BenchmarkRun& br, std::string status, Clock::time_point t0) {
+  if (br.simplification_reverted) status += ", simplification reverted";
+  if (br.recheck_collision || br.fine_collision) status += ", RECHECK COLLISION";
+  if (!opt.progress) return;
+  char head[160];
+  std::snprintf(head, sizeof head, "%s: run %d/%d %s: %s in %.4g s", experiment.c_str(), run_index, total,
+                br.planner.c_str(), br.solved ? "solved" : "failed", br.time);
+  char tail[64];
+  std::snprintf(tail, sizeof tail, "; elapsed %.1f s", since(t0));
+  opt.progress(std::string(head) + (br.solved ? ", " + status : "") + tail);
+}
+
+// Runs the experiment (simplification is done, guarded, in the post-run events) and saves the log.
+void runAndSave(ompl::tools::Benchmark& bench, const BenchmarkOptions& opt, int runs, const std::string& log_path,
+                BenchmarkResult& result) {
+  ompl::tools::Benchmark::Request breq(opt.time_limit, opt.memory_limit, static_cast<unsigned>(runs), 0.05,
+                                       /*displayProgress=*/false, /*saveConsoleOutput=*/false, /*simplify=*/false);
+  bench.benchmark(breq);
+  if (!log_path.empty()) {
+    if (!bench.saveResultsToFile(log_path.c_str())) throw std::runtime_error(log_path + ": cannot write the OMPL log");
+    result.log_path = log_path;
+  }
 }
 
 // "NAME" or "NAME:key=value,key=value".
@@ -134,13 +183,9 @@ BenchmarkResult runCooperativeBenchmark(const Scene& scene, const CollisionModel
     bench.addPlanner(makeOmplPlanner(name, ss.getSpaceInformation(), params));
   }
   CollisionWorkspace ws(model);
-  MotionRequest ca, fine;
-  ca.resolution = MotionResolution::ConservativeAdvancement;
-  ca.collision.level = CheckLevel::Cascade;
-  ca.min_clearance = 5e-5;  // as runBenchmark
-  fine.resolution = MotionResolution::DisplacementBound;
-  fine.max_displacement = opt.clearance / opt.recheck_factor;
-  fine.collision.level = CheckLevel::Cascade;
+  Rechecks rechecks(opt);
+  MotionRequest& ca = rechecks.ca;
+  MotionRequest& fine = rechecks.fine;
   ca.collision.object = fine.collision.object = objectPlacedByCarrier(req.carriers);
   MotionResult mres;
 
@@ -157,7 +202,7 @@ BenchmarkResult runCooperativeBenchmark(const Scene& scene, const CollisionModel
     const ob::ProblemDefinitionPtr pdef = ss.getProblemDefinition();
     br.solved = pdef->hasExactSolution();
     std::string status = "no path";
-    if (br.solved && opt.simplify) br.simplification_reverted = simplifyGuarded(ss, run);
+    if (br.solved && opt.simplify) br.simplification_reverted = simplifyGuarded(ss, run, /*discrete=*/false);
     run["collision checks INTEGER"] = std::to_string(problem.validityChecks());
     if (br.solved) {
       const auto* path = pdef->getSolutionPath()->as<og::PathGeometric>();
@@ -203,27 +248,11 @@ BenchmarkResult runCooperativeBenchmark(const Scene& scene, const CollisionModel
           run["recheck states INTEGER"] = std::to_string(states);
         }
       }
-      if (br.simplification_reverted) status += ", simplification reverted";
-      if (br.recheck_collision || br.fine_collision) status += ", RECHECK COLLISION";
     }
     result.runs.push_back(br);
-    if (opt.progress) {
-      char head[160];
-      std::snprintf(head, sizeof head, "%s: run %d/%d %s: %s in %.4g s", experiment.c_str(), run_index, total,
-                    br.planner.c_str(), br.solved ? "solved" : "failed", br.time);
-      char tail[64];
-      std::snprintf(tail, sizeof tail, "; elapsed %.1f s", since(t0));
-      opt.progress(std::string(head) + (br.solved ? ", " + status : "") + tail);
-    }
+    reportRun(opt, experiment, run_index, total, br, status, t0);
   });
-  ompl::tools::Benchmark::Request breq(opt.time_limit, opt.memory_limit, static_cast<unsigned>(runs), 0.05,
-                                       /*displayProgress=*/false, /*saveConsoleOutput=*/false,
-                                       /*simplify=*/false);  // done in the post-run event, guarded
-  bench.benchmark(breq);
-  if (!log_path.empty()) {
-    if (!bench.saveResultsToFile(log_path.c_str())) throw std::runtime_error(log_path + ": cannot write the OMPL log");
-    result.log_path = log_path;
-  }
+  runAndSave(bench, opt, runs, log_path, result);
   return result;
 }
 
@@ -348,15 +377,9 @@ BenchmarkResult runBenchmark(const Scene& scene, const std::string& experiment, 
   timing.limits = stackedKinematicLimits(model);
   NewtonEulerDynamics dynamics(model, scenePayloads(scene, model));
   CollisionWorkspace ws(model);
-  MotionRequest ca, fine;
-  ca.resolution = MotionResolution::ConservativeAdvancement;
-  ca.collision.level = CheckLevel::Cascade;
-  // Contact below 0.05 mm; the certified planner keeps 0.1 mm (MotionRequest::min_clearance),
-  // so FCL's ~1e-6 m distance tolerance cannot turn a certified path into a flagged one.
-  ca.min_clearance = 5e-5;
-  fine.resolution = MotionResolution::DisplacementBound;
-  fine.max_displacement = opt.clearance / opt.recheck_factor;
-  fine.collision.level = CheckLevel::Cascade;
+  const Rechecks rechecks(opt);
+  const MotionRequest& ca = rechecks.ca;
+  const MotionRequest& fine = rechecks.fine;
   MotionResult mres;
 
   const auto t0 = Clock::now();
@@ -371,7 +394,7 @@ BenchmarkResult runBenchmark(const Scene& scene, const std::string& experiment, 
     const ob::ProblemDefinitionPtr pdef = ss.getProblemDefinition();
     br.solved = pdef->hasExactSolution();
     std::string status = "no path";
-    if (br.solved && opt.simplify) br.simplification_reverted = simplifyGuarded(ss, run);
+    if (br.solved && opt.simplify) br.simplification_reverted = simplifyGuarded(ss, run, opt.motion_check == MotionCheck::FixedResolution);
     // Counted after the simplification, as OMPL's Benchmark did (solve + simplification + checks).
     const CheckCounts counts = problem.counts();
     run["collision checks INTEGER"] = std::to_string(counts.total());
@@ -437,28 +460,12 @@ BenchmarkResult runBenchmark(const Scene& scene, const std::string& experiment, 
       } else {
         status = "solved";
       }
-      if (br.simplification_reverted) status += ", simplification reverted";
-      if (br.recheck_collision || br.fine_collision) status += ", RECHECK COLLISION";
     }
     result.runs.push_back(br);
-    if (opt.progress) {
-      char head[160];
-      std::snprintf(head, sizeof head, "%s: run %d/%d %s: %s in %.4g s", experiment.c_str(), run_index, total,
-                    br.planner.c_str(), br.solved ? "solved" : "failed", br.time);
-      char tail[64];
-      std::snprintf(tail, sizeof tail, "; elapsed %.1f s", since(t0));
-      opt.progress(std::string(head) + (br.solved ? ", " + status : "") + tail);
-    }
+    reportRun(opt, experiment, run_index, total, br, status, t0);
   });
 
-  ompl::tools::Benchmark::Request breq(opt.time_limit, opt.memory_limit, static_cast<unsigned>(runs), 0.05,
-                                       /*displayProgress=*/false, /*saveConsoleOutput=*/false,
-                                       /*simplify=*/false);  // done in the post-run event, guarded
-  bench.benchmark(breq);
-  if (!log_path.empty()) {
-    if (!bench.saveResultsToFile(log_path.c_str())) throw std::runtime_error(log_path + ": cannot write the OMPL log");
-    result.log_path = log_path;
-  }
+  runAndSave(bench, opt, runs, log_path, result);
   return result;
 }
 
