@@ -18,6 +18,7 @@
 #include "coplan/geometry/scene.hpp"
 #include "coplan/planner/benchmark.hpp"
 #include "coplan/planner/ompl_setup.hpp"
+#include "shared_dir.hpp"
 #include "time_scale.hpp"
 
 namespace coplan::planner {
@@ -171,8 +172,7 @@ TEST(Benchmark, TinyCampaignWritesAnOmplLogThatConvertsToADatabase) {
 // re-checks flagged it) before the benchmark kept the planner's path in that case. Every
 // returned path must pass the motion validator's check and both re-checks.
 TEST(Benchmark, ReturnedPathsPassTheirChecksAfterSimplification) {
-  const fs::path shared = std::getenv("COPLAN_SHARED") ? fs::path(std::getenv("COPLAN_SHARED"))
-                                                        : fs::path(COPLAN_SOURCE_DIR).parent_path() / "shared";
+  const fs::path shared = test::sharedDir();
   const fs::path fam = shared / "benchmarks/motionbenchmaker/panda/box_panda";
   if (!fs::exists(fam / "scene0011.yaml")) GTEST_SKIP() << "no MotionBenchMaker problems at " << fam;
   const Scene s = importMoveItScene((fam / "scene0011.yaml").string(), (fam / "request0011.yaml").string());
@@ -208,8 +208,7 @@ TEST(Benchmark, ReturnedPathsPassTheirChecksAfterSimplification) {
 // its point-to-point fallback, which moves on the path's segments, failed verification while
 // verification also kept 0.1 mm (plus the chord margin) on them.
 TEST(Benchmark, CertifiedPathsVerifyWhenTimedPointToPoint) {
-  const fs::path shared = std::getenv("COPLAN_SHARED") ? fs::path(std::getenv("COPLAN_SHARED"))
-                                                        : fs::path(COPLAN_SOURCE_DIR).parent_path() / "shared";
+  const fs::path shared = test::sharedDir();
   const fs::path fam = shared / "benchmarks/motionbenchmaker/ur5/bookshelf_tall_ur5";
   if (!fs::exists(fam / "scene0006.yaml")) GTEST_SKIP() << "no MotionBenchMaker problems at " << fam;
   const Scene s = importMoveItScene((fam / "scene0006.yaml").string(), (fam / "request0006.yaml").string());

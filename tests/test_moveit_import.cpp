@@ -12,6 +12,7 @@
 
 #include <unistd.h>
 
+#include "shared_dir.hpp"
 #include "coplan/geometry/kinematics.hpp"
 #include "coplan/geometry/moveit_import.hpp"
 #include "coplan/geometry/robot_io.hpp"
@@ -191,11 +192,7 @@ TEST(MoveItImport, MalformedInputsNameFileAndElement) {
   }
 }
 
-// $COPLAN_SHARED, else ../shared next to the source tree.
-fs::path sharedDir() {
-  if (const char* e = std::getenv("COPLAN_SHARED")) return e;
-  return fs::path(COPLAN_SOURCE_DIR).parent_path() / "shared";
-}
+using coplan::test::sharedDir;
 
 TEST(MoveItImport, EveryMotionBenchMakerProblemImports) {
   const fs::path root = sharedDir() / "benchmarks/motionbenchmaker/panda";

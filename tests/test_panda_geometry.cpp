@@ -21,6 +21,7 @@
 #include <sstream>
 #include <string>
 
+#include "shared_dir.hpp"
 #include "coplan/geometry/bounding_spheres.hpp"
 #include "coplan/geometry/kinematics.hpp"
 #include "coplan/geometry/mesh.hpp"
@@ -35,10 +36,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path sharedDir() {
-  if (const char* e = std::getenv("COPLAN_SHARED")) return e;
-  return fs::path(COPLAN_SOURCE_DIR).parent_path() / "shared";
-}
+using coplan::test::sharedDir;
 
 std::string readFile(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);

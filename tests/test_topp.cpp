@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "shared_dir.hpp"
 #include "coplan/dynamics/newton_euler.hpp"
 #include "coplan/geometry/moveit_import.hpp"
 #include "coplan/geometry/robot_io.hpp"
@@ -549,8 +550,7 @@ TEST(ToppPipeline, PlansTimesAndVerifies) {
   // (seed 1) cut into the shelf (benchmarks/topp_comparison_results.tsv); the verifier's
   // collision check sees it and the polyline is timed.
   {
-    const char* env = std::getenv("COPLAN_SHARED");
-    const std::string shared = env ? env : std::string(COPLAN_SOURCE_DIR) + "/../shared";
+    const std::string shared = coplan::test::sharedDir().string();
     const std::string dir = shared + "/benchmarks/motionbenchmaker/panda/bookshelf_small_panda/";
     std::ifstream probe(dir + "scene0001.yaml");
     if (probe) {

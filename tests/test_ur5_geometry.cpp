@@ -21,6 +21,7 @@
 #include <sstream>
 #include <string>
 
+#include "shared_dir.hpp"
 #include "coplan/geometry/kinematics.hpp"
 #include "coplan/geometry/mesh.hpp"
 #include "coplan/geometry/moveit_import.hpp"
@@ -34,10 +35,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path sharedDir() {
-  if (const char* e = std::getenv("COPLAN_SHARED")) return e;
-  return fs::path(COPLAN_SOURCE_DIR).parent_path() / "shared";
-}
+using coplan::test::sharedDir;
 fs::path refDir() { return sharedDir() / "reference/ur5"; }
 
 #define REQUIRE_UR5_REFERENCE() \

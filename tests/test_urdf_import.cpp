@@ -19,6 +19,7 @@
 #include <kdl/chainidsolver_recursive_newton_euler.hpp>
 #include <urdf_parser/urdf_parser.h>
 
+#include "shared_dir.hpp"
 #include "coplan/dynamics/newton_euler.hpp"
 #include "coplan/geometry/collision.hpp"
 #include "coplan/geometry/kinematics.hpp"
@@ -32,10 +33,7 @@ namespace {
 using namespace coplan;
 namespace fs = std::filesystem;
 
-fs::path sharedDir() {
-  if (const char* e = std::getenv("COPLAN_SHARED")) return e;
-  return fs::path(COPLAN_SOURCE_DIR).parent_path() / "shared";
-}
+using coplan::test::sharedDir;
 
 struct Robot {
   std::string urdf, srdf;
