@@ -161,14 +161,18 @@ struct CarrierSolver {
     MatX &Ju = w.Ju, &A = w.A;
     VecX &e = w.e, &r = w.r, &y = w.y, &z = w.z, &du = w.du, &dq = w.dq;
     Eigen::LDLT<MatX>& ldlt = w.ldlt;
-    q = seed;
-    for (int it = 0; it < max_iterations; ++it) {
+    // Grasp error e, scaled task Jacobian Ju and the factorised Ju Ju^T at q.
+    auto linearize = [&]() {
       graspError(target, q);
       frameJacobian(*model, *kws, kws->toolFrame(), Expressed::World, J6);
       Ju.noalias() = J6.topRows(m) * scale.asDiagonal();
       A.noalias() = Ju * Ju.transpose();
       A.diagonal().array() += 1e-12;
       ldlt.compute(A);
+    };
+    q = seed;
+    for (int it = 0; it < max_iterations; ++it) {
+      linearize();
       z = (q_ref - q).cwiseQuotient(scale);
       r = e;
       r.noalias() -= Ju * z;
@@ -184,12 +188,7 @@ struct CarrierSolver {
           y = ldlt.solve(e);
           du.noalias() = Ju.transpose() * y;
           q += du.cwiseProduct(scale);
-          graspError(target, q);
-          frameJacobian(*model, *kws, kws->toolFrame(), Expressed::World, J6);
-          Ju.noalias() = J6.topRows(m) * scale.asDiagonal();
-          A.noalias() = Ju * Ju.transpose();
-          A.diagonal().array() += 1e-12;
-          ldlt.compute(A);
+          linearize();
         }
         return e.head<3>().norm() < 1e-10 && (m == 3 || e.tail<3>().norm() < 1e-10);
       }
