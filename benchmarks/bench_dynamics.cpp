@@ -1,6 +1,7 @@
 // coplan's kinematics and Newton-Euler dynamics against orocos KDL 1.5 on the same robots and
 // the same pre-generated seeded states, and Newton-Euler also against a plain-Eigen reference
-// (PlainRnea). After the runs, prints KDL time / coplan time and plain time / coplan time.
+// (PlainRnea). After the runs, prints KDL time / coplan time and plain time / coplan time, and
+// rneaBatch (64 states per call, every instruction set this CPU has) per state against rnea.
 //
 //   bench_dynamics [--benchmark_filter=...] [--benchmark_repetitions=N] ...
 
@@ -159,6 +160,7 @@ struct Bench {
   KDL::Frame frame;
   KDL::Jacobian kjac;
   PlainRnea plain;
+  MatX Q, Qd, Qdd, Tau;  ///< the states as columns, for rneaBatch
 
   explicit Bench(const std::string& name)
       : model(loadRobot(name)),
@@ -180,6 +182,8 @@ struct Bench {
         kjac(chain.getNrOfJoints()),
         plain(model) {
     options.friction = false;  // KDL has no friction model
+    Q.resize(model.dof(), kStates), Qd.resizeLike(Q), Qdd.resizeLike(Q), Tau.resizeLike(Q);
+    for (int k = 0; k < kStates; ++k) Q.col(k) = states.q[k], Qd.col(k) = states.qd[k], Qdd.col(k) = states.qdd[k];
     options.rotor_inertia = true;  // KDL applies joint inertia (rotor) in RNE and JntToMass
   }
 };
@@ -197,6 +201,17 @@ void coplanRnea(benchmark::State& st, Bench* b) {
     benchmark::DoNotOptimize(tau.data());
     k = (k + 1) % kStates;
   }
+}
+constexpr int kBatch = 64;  // states per rneaBatch call
+void coplanRneaBatch(benchmark::State& st, Bench* b, dynamics::SimdIsa isa) {
+  int k = 0;
+  for (auto _ : st) {
+    dynamics::rneaBatch(b->model, b->ws, b->Q.middleCols(k, kBatch), b->Qd.middleCols(k, kBatch),
+                        b->Qdd.middleCols(k, kBatch), b->Tau.middleCols(k, kBatch), b->g_world, b->options, isa);
+    benchmark::DoNotOptimize(b->Tau.data());
+    k = (k + kBatch) % kStates;
+  }
+  st.SetItemsProcessed(st.iterations() * kBatch);
 }
 void plainRnea(benchmark::State& st, Bench* b) {
   int k = 0;
@@ -288,6 +303,8 @@ const Pair kPairs[] = {
     {"jacobian_tool", coplanJacobian, kdlJacobian, 0.0},
 };
 const char* kRobots[] = {"puma560", "panda"};
+const dynamics::SimdIsa kIsas[] = {dynamics::SimdIsa::Scalar, dynamics::SimdIsa::Sse2, dynamics::SimdIsa::Avx2,
+                                   dynamics::SimdIsa::Avx512};
 
 // Console output as usual, plus the per-iteration CPU time of every run for the ratio table.
 class RatioReporter : public benchmark::ConsoleReporter {
@@ -315,6 +332,15 @@ class RatioReporter : public benchmark::ConsoleReporter {
         if (pl != best_.end()) std::snprintf(plain, sizeof plain, "%.2fx", pl->second / c->second);
         std::printf("%-14s %-8s %10.1f%s %10.1f%s %9.2fx %8s %12s\n", p.op, robot, c->second, "ns", k->second, "ns", ratio,
                     target, plain);
+      }
+    std::printf("\n%-22s %-8s %14s %18s\n", "rneaBatch (64 states)", "robot", "per state", "rnea / per state");
+    for (const char* robot : kRobots)
+      for (const dynamics::SimdIsa isa : kIsas) {
+        auto bt = best_.find(std::string("rnea_batch64/") + robot + "/" + dynamics::simdIsaName(isa));
+        auto c = best_.find(std::string("rnea/") + robot + "/coplan");
+        if (bt == best_.end() || c == best_.end()) continue;
+        const double per_state = bt->second / kBatch;
+        std::printf("%-22s %-8s %12.1fns %17.2fx\n", dynamics::simdIsaName(isa), robot, per_state, c->second / per_state);
       }
   }
 
@@ -350,6 +376,23 @@ int main(int argc, char** argv) {
       benchmark::RegisterBenchmark((base + "coplan").c_str(), p.coplan, b)->Unit(benchmark::kNanosecond);
       benchmark::RegisterBenchmark((base + "kdl").c_str(), p.kdl, b)->Unit(benchmark::kNanosecond);
       if (p.plain) benchmark::RegisterBenchmark((base + "plain").c_str(), p.plain, b)->Unit(benchmark::kNanosecond);
+    }
+    // rneaBatch must give rnea's torques before it is timed.
+    for (const dynamics::SimdIsa isa : kIsas) {
+      if (!dynamics::simdIsaAvailable(isa)) continue;
+      dynamics::rneaBatch(b->model, b->ws, b->Q, b->Qd, b->Qdd, b->Tau, b->g_world, b->options, isa);
+      for (int k = 0; k < kStates; ++k) {
+        const VecX& tau = dynamics::rnea(b->model, b->ws, b->states.q[k], b->states.qd[k], b->states.qdd[k],
+                                         b->g_world, b->options);
+        if (!((b->Tau.col(k) - tau).norm() <= 1e-12 * (1.0 + tau.norm()))) {
+          std::fprintf(stderr, "bench_dynamics: rneaBatch (%s) differs from rnea on %s, state %d\n",
+                       dynamics::simdIsaName(isa), robot, k);
+          return 1;
+        }
+      }
+      benchmark::RegisterBenchmark((std::string("rnea_batch64/") + robot + "/" + dynamics::simdIsaName(isa)).c_str(),
+                                   coplanRneaBatch, b, isa)
+          ->Unit(benchmark::kNanosecond);
     }
   }
   benchmark::Initialize(&argc, argv);

@@ -6,6 +6,7 @@ set -euo pipefail
 packages=(
   build-essential cmake ninja-build ccache pkg-config git python3
   libeigen3-dev                 # linear algebra
+  libxsimd-dev                  # SIMD batches and sin/cos for Newton-Euler over several states (rneaBatch)
   libyaml-cpp-dev               # robot and scene files
   libompl-dev                   # planners
   libboost-serialization-dev libboost-filesystem-dev libboost-system-dev libode-dev  # OMPL's CMake config needs these

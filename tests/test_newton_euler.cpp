@@ -432,6 +432,81 @@ TEST(NewtonEuler, FrictionAddsCoulombAndViscousTerms) {
   });
 }
 
+// rneaBatch: every instruction set this machine has gives rnea's torques column by column, with
+// friction, rotor inertia, an external wrench, a payload, strided blocks and every tail length
+// (K not a multiple of the lane count); the prismatic joint of the SCARA included.
+TEST(NewtonEuler, RneaBatchEqualsRneaOnEveryInstructionSet) {
+  const std::vector<RobotModel> robots = bundledRobots();
+  ASSERT_FALSE(robots.empty());
+  std::mt19937_64 rng(21);
+  std::vector<dynamics::SimdIsa> isas;
+  for (const auto isa : {dynamics::SimdIsa::Scalar, dynamics::SimdIsa::Sse2, dynamics::SimdIsa::Avx2,
+                         dynamics::SimdIsa::Avx512})
+    if (dynamics::simdIsaAvailable(isa)) isas.push_back(isa);
+  RecordProperty("best_isa", dynamics::simdIsaName(dynamics::bestSimdIsa()));
+  ASSERT_GE(isas.size(), 2u) << "no SIMD kernel available on this machine";
+  forEachRobot(robots, [&](const RobotModel& base_model) {
+    SCOPED_TRACE(base_model.name);
+    const RobotModel model = dynamics::withPayload(withRandomFriction(base_model, rng), 0.7, Vec3(0.01, -0.02, 0.05),
+                                                   Vec3(1e-3, 2e-3, 3e-3).asDiagonal());
+    const int n = model.dof();
+    Workspace ws(model);
+    ws.addExternalWrench(n, Vec3(1, -2, 3), Vec3(0.1, 0.2, -0.3), Vec3(0.0, 0.0, 0.1));
+    if (n > 1) ws.addExternalWrench(1, Vec3(0.5, 0, 0), Vec3(0, 0.4, 0), Vec3::Zero());
+    const Vec3 g(0.3, -0.2, -9.81);
+    for (const int K : {1, 2, 3, 5, 7, 8, 9, 16, 17, 61}) {
+      // States in the middle rows of taller matrices: outer strides differ from n.
+      MatX Qa = MatX::Zero(n + 2, K), Qda = MatX::Zero(n + 3, K), Qdda = MatX::Zero(n, K);
+      for (int k = 0; k < K; ++k) {
+        const State s = randomState(model, rng);
+        Qa.col(k).segment(1, n) = s.q;
+        Qda.col(k).segment(2, n) = s.qd;
+        Qdda.col(k) = s.qdd;
+      }
+      if (K > 3) Qda.col(2).segment(2, n).setZero();  // sign(0) of the Coulomb term
+      MatX expected(n, K);
+      for (int k = 0; k < K; ++k)
+        expected.col(k) = dynamics::rnea(model, ws, Qa.col(k).segment(1, n), Qda.col(k).segment(2, n), Qdda.col(k), g);
+      for (const dynamics::SimdIsa isa : isas) {
+        SCOPED_TRACE(dynamics::simdIsaName(isa));
+        MatX out = MatX::Constant(n + 1, K, 12345.0);
+        dynamics::rneaBatch(model, ws, Qa.middleRows(1, n), Qda.middleRows(2, n), Qdda, out.topRows(n), g, {}, isa);
+        for (int k = 0; k < K; ++k)
+          ASSERT_LE(relativeError(VecX(out.col(k).head(n)), VecX(expected.col(k))), 1e-12)
+              << "K " << K << " column " << k << "\nbatch " << out.col(k).head(n).transpose() << "\nrnea  "
+              << expected.col(k).transpose();
+        EXPECT_TRUE((out.row(n).array() == 12345.0).all()) << "wrote outside Tau";
+      }
+    }
+    // Options as in rnea.
+    MatX Q(n, 5), Qd(n, 5), Qdd(n, 5), out(n, 5);
+    for (int k = 0; k < 5; ++k) {
+      const State s = randomState(model, rng);
+      Q.col(k) = s.q, Qd.col(k) = s.qd, Qdd.col(k) = s.qdd;
+    }
+    Options off;
+    off.friction = false;
+    off.rotor_inertia = false;
+    dynamics::rneaBatch(model, ws, Q, Qd, Qdd, out, g, off);
+    for (int k = 0; k < 5; ++k)
+      EXPECT_LE(relativeError(VecX(out.col(k)), VecX(dynamics::rnea(model, ws, Q.col(k), Qd.col(k), Qdd.col(k), g, off))),
+                1e-12);
+  });
+}
+
+TEST(NewtonEuler, RneaBatchRejectsMismatchedSizes) {
+  const RobotModel model = loadRobot("puma560");
+  Workspace ws(model);
+  const int n = model.dof();
+  MatX Q = MatX::Zero(n, 4), bad_rows = MatX::Zero(n + 1, 4), bad_cols = MatX::Zero(n, 3), out(n, 4);
+  EXPECT_THROW(dynamics::rneaBatch(model, ws, bad_rows, Q, Q, out), std::invalid_argument);
+  EXPECT_THROW(dynamics::rneaBatch(model, ws, Q, bad_cols, Q, out), std::invalid_argument);
+  MatX out_bad(n, 3);
+  EXPECT_THROW(dynamics::rneaBatch(model, ws, Q, Q, Q, out_bad), std::invalid_argument);
+  MatX empty(n, 0);
+  EXPECT_NO_THROW(dynamics::rneaBatch(model, ws, empty, empty, empty, empty));
+}
+
 // ---- 5. power balance ---------------------------------------------------------------------
 
 // q_j(t) = c_j + Σ_k a_jk sin(w_jk t + phi_jk), derivatives analytic.
@@ -760,10 +835,12 @@ TEST(NewtonEuler, NoHeapAllocationPerCall) {
     Workspace ws(model);
     const State s = randomState(model, rng);
     VecX qdd(n);
+    MatX batch_q = s.q.replicate(1, 21), batch_tau(n, 21);
     const Vec3 g = dynamics::standardGravity();
     ws.addExternalWrench(n, Vec3(1, 2, 3), Vec3(0.1, 0.2, 0.3), model.T_flange_tool.translation());
     const std::pair<const char*, std::function<void()>> calls[] = {
         {"rnea", [&] { dynamics::rnea(model, ws, s.q, s.qd, s.qdd, g); }},
+        {"rneaBatch", [&] { dynamics::rneaBatch(model, ws, batch_q, batch_q, batch_q, batch_tau, g); }},
         {"massMatrix", [&] { dynamics::massMatrix(model, ws, s.q); }},
         {"gravityVector", [&] { dynamics::gravityVector(model, ws, s.q, g); }},
         {"coriolisVector", [&] { dynamics::coriolisVector(model, ws, s.q, s.qd); }},

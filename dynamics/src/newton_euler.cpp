@@ -1,8 +1,11 @@
 #include "coplan/dynamics/newton_euler.hpp"
 
 #include <cmath>
+#include <new>
 #include <stdexcept>
 #include <string>
+
+#include "rnea_batch.hpp"
 
 namespace coplan::dynamics {
 
@@ -76,6 +79,12 @@ Workspace::Workspace(const RobotModel& model)
       c_mass(model.dof()),
       c_ms(model.dof()),
       c_j(model.dof()) {
+  // rneaBatch: the joint table (BatchJoint, trivially copyable, built in place on each call)
+  // followed by the kernel's lanes.
+  const std::size_t table = (sizeof(detail::BatchJoint) + sizeof(double) - 1) / sizeof(double);
+  batch.assign(static_cast<std::size_t>(model.dof()) *
+                   (table + static_cast<std::size_t>(detail::kBatchScratchPerJoint * detail::kMaxLanes)),
+               0.0);
   // A default LLT has an indeterminate status (UBSan: invalid ComputationInfo on a move):
   // factor the identity once so every member of a moved or copied workspace is initialised.
   llt.compute(MatX::Identity(model.dof(), model.dof()));
@@ -199,6 +208,136 @@ const VecX& rnea(const RobotModel& model, Workspace& ws, const Eigen::Ref<const 
   checkSize(model, ws, qd.size(), "rnea (qd)");
   checkSize(model, ws, qdd.size(), "rnea (qdd)");
   return rneaImpl(model, ws, q, qd, qdd, g_world, options, true);
+}
+
+namespace {
+
+using BatchKernel = void (*)(const detail::BatchArgs&);
+
+BatchKernel batchKernel(SimdIsa isa) {
+#ifdef COPLAN_RNEA_BATCH_X86
+  switch (isa) {
+    case SimdIsa::Sse2: return detail::rneaBatchSse2;
+    case SimdIsa::Avx2: return detail::rneaBatchAvx2;
+    case SimdIsa::Avx512: return detail::rneaBatchAvx512;
+    default: return nullptr;
+  }
+#else
+  (void)isa;
+  return nullptr;
+#endif
+}
+
+SimdIsa detectBestIsa() {
+#ifdef COPLAN_RNEA_BATCH_X86
+  __builtin_cpu_init();
+  if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq")) return SimdIsa::Avx512;
+  if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) return SimdIsa::Avx2;
+  return SimdIsa::Sse2;
+#else
+  return SimdIsa::Scalar;
+#endif
+}
+
+}  // namespace
+
+SimdIsa bestSimdIsa() {
+  static const SimdIsa best = detectBestIsa();
+  return best;
+}
+
+bool simdIsaAvailable(SimdIsa isa) {
+  switch (isa) {
+    case SimdIsa::Best:
+    case SimdIsa::Scalar: return true;
+    default: break;
+  }
+  if (!batchKernel(isa)) return false;
+  const SimdIsa best = bestSimdIsa();
+  return static_cast<int>(isa) <= static_cast<int>(best);
+}
+
+const char* simdIsaName(SimdIsa isa) {
+  switch (isa) {
+    case SimdIsa::Best: return "best";
+    case SimdIsa::Scalar: return "scalar";
+    case SimdIsa::Sse2: return "sse2";
+    case SimdIsa::Avx2: return "avx2";
+    case SimdIsa::Avx512: return "avx512";
+  }
+  return "?";
+}
+
+void rneaBatch(const RobotModel& model, Workspace& ws, const Eigen::Ref<const MatX>& Q,
+               const Eigen::Ref<const MatX>& Qd, const Eigen::Ref<const MatX>& Qdd, Eigen::Ref<MatX> Tau,
+               const Vec3& g_world, const Options& options, SimdIsa isa) {
+  const int n = model.dof();
+  checkSize(model, ws, Q.rows(), "rneaBatch (Q rows)");
+  checkSize(model, ws, Qd.rows(), "rneaBatch (Qd rows)");
+  checkSize(model, ws, Qdd.rows(), "rneaBatch (Qdd rows)");
+  checkSize(model, ws, Tau.rows(), "rneaBatch (Tau rows)");
+  const Eigen::Index K = Q.cols();
+  if (Qd.cols() != K || Qdd.cols() != K || Tau.cols() != K)
+    throw std::invalid_argument("rneaBatch: Q, Qd, Qdd and Tau must have the same number of columns (" +
+                                std::to_string(K) + ", " + std::to_string(Qd.cols()) + ", " +
+                                std::to_string(Qdd.cols()) + ", " + std::to_string(Tau.cols()) + ")");
+  if (isa == SimdIsa::Best) isa = bestSimdIsa();
+  if (!simdIsaAvailable(isa))
+    throw std::invalid_argument(std::string("rneaBatch: instruction set ") + simdIsaName(isa) +
+                                " is not available on this machine or in this build");
+  if (K == 0) return;
+  const BatchKernel kernel = batchKernel(isa);
+  if (!kernel || n == 0) {
+    for (Eigen::Index k = 0; k < K; ++k)
+      Tau.col(k) = rneaImpl(model, ws, Q.col(k), Qd.col(k), Qdd.col(k), g_world, options, true);
+    return;
+  }
+  const std::size_t table = (sizeof(detail::BatchJoint) + sizeof(double) - 1) / sizeof(double);
+  detail::BatchJoint* joints = new (ws.batch.data()) detail::BatchJoint[static_cast<std::size_t>(n)];
+  for (int j = 0; j < n; ++j) {
+    const Joint& joint = model.joints[static_cast<std::size_t>(j)];
+    const JointConstants& c = ws.constants[static_cast<std::size_t>(j)];
+    const BodyState& b = ws.body[static_cast<std::size_t>(j)];
+    detail::BatchJoint& t = joints[j];
+    t.theta = joint.theta;
+    t.r = joint.r;
+    t.d = joint.d;
+    t.ca = c.ca;
+    t.sa = c.sa;
+    t.alpha = static_cast<int>(c.alpha);
+    t.revolute = joint.revolute() ? 1 : 0;
+    t.mass = joint.inertial.mass;
+    const Mat3& J = joint.inertial.inertia_origin;
+    const double Jv[6] = {J(0, 0), J(0, 1), J(0, 2), J(1, 1), J(1, 2), J(2, 2)};
+    for (int i = 0; i < 3; ++i) {
+      t.ms[i] = c.ms[i];
+      t.f_ext[i] = b.f_ext[i];
+      t.m_ext[i] = b.m_ext[i];
+    }
+    for (int i = 0; i < 6; ++i) t.J[i] = Jv[i];
+    t.coulomb = joint.coulomb;
+    t.viscous = joint.viscous;
+    t.rotor = joint.rotor_inertia;
+  }
+  detail::BatchArgs a;
+  a.n = n;
+  a.K = static_cast<long>(K);
+  a.q = Q.data();
+  a.qd = Qd.data();
+  a.qdd = Qdd.data();
+  a.tau = Tau.data();
+  a.ld_q = static_cast<long>(Q.outerStride());
+  a.ld_qd = static_cast<long>(Qd.outerStride());
+  a.ld_qdd = static_cast<long>(Qdd.outerStride());
+  a.ld_tau = static_cast<long>(Tau.outerStride());
+  a.joints = joints;
+  const Vec3 vd0 = -(model.T_world_base.linear().transpose() * g_world);
+  for (int i = 0; i < 3; ++i) a.vd0[i] = vd0[i];
+  a.friction = options.friction;
+  a.rotor_inertia = options.rotor_inertia;
+  a.external = true;
+  a.scratch = ws.batch.data() + static_cast<std::size_t>(n) * table;
+  kernel(a);
 }
 
 const MatX& massMatrix(const RobotModel& model, Workspace& ws, const Eigen::Ref<const VecX>& q,

@@ -52,6 +52,7 @@ struct Workspace {
   std::vector<double> c_mass;
   std::vector<Vec3> c_ms;
   std::vector<Mat3> c_j;
+  std::vector<double> batch;  ///< scratch of rneaBatch (joint table, lanes of the recursion)
 
   /// Removes all external wrenches.
   void clearExternalWrenches();
@@ -65,6 +66,27 @@ struct Workspace {
 const VecX& rnea(const RobotModel& model, Workspace& ws, const Eigen::Ref<const VecX>& q,
                  const Eigen::Ref<const VecX>& qd, const Eigen::Ref<const VecX>& qdd,
                  const Vec3& g_world = standardGravity(), const Options& options = {});
+
+/// Instruction sets rneaBatch can run on. Best: the widest this CPU has (AVX-512, AVX2 with FMA,
+/// SSE2 on any x86-64; Scalar elsewhere).
+enum class SimdIsa { Best, Scalar, Sse2, Avx2, Avx512 };
+/// The instruction set Best stands for on this machine.
+SimdIsa bestSimdIsa();
+/// Whether rneaBatch can use `isa` here (this CPU has it and the library was built with it).
+bool simdIsaAvailable(SimdIsa isa);
+/// "scalar", "sse2", "avx2", "avx512" ("best" for Best).
+const char* simdIsaName(SimdIsa isa);
+
+/// Γ for K states at once: column k of Tau (n x K) is rnea(Q.col(k), Qd.col(k), Qdd.col(k)),
+/// the same recursion with one state per SIMD lane (2, 4 or 8 states per instruction), equal to
+/// rnea's to rounding (FMA contraction and xsimd's sin/cos, within 1 ulp of glibc's). Gravity,
+/// options and the workspace's external wrenches as in rnea, the same for every column.
+/// Allocates nothing once the workspace exists. `isa` must be available (simdIsaAvailable);
+/// Scalar runs rnea column by column.
+void rneaBatch(const RobotModel& model, Workspace& ws, const Eigen::Ref<const MatX>& Q,
+               const Eigen::Ref<const MatX>& Qd, const Eigen::Ref<const MatX>& Qdd, Eigen::Ref<MatX> Tau,
+               const Vec3& g_world = standardGravity(), const Options& options = {},
+               SimdIsa isa = SimdIsa::Best);
 
 /// Joint-space inertia matrix A(q), symmetric positive definite, by the composite rigid body
 /// algorithm in Khalil's notation; includes rotor inertias when options.rotor_inertia.
