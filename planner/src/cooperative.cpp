@@ -891,6 +891,11 @@ void CooperativeDynamics::setTime(double t) {
   detail::splitObjectLoad(d.dist, d.req.carriers, d.req.object, d.T, m, d.req.g_world, d.total);
 }
 
+void CooperativeDynamics::prepare(double t, const Eigen::Ref<const VecX>&, const Eigen::Ref<const VecX>&,
+                                  const Eigen::Ref<const VecX>&) {
+  setTime(t);
+}
+
 void CooperativeDynamics::compute(int robot, const Eigen::Ref<const VecX>& q, const Eigen::Ref<const VecX>& qd,
                                   const Eigen::Ref<const VecX>& qdd, Eigen::Ref<VecX> tau) {
   Impl& d = *impl_;
@@ -1076,7 +1081,6 @@ struct CooperativeProblem::Impl {
       o.collision.object = objectPlacedByCarrier(req.carriers);
       const TrajectorySampler sampler = [&](double t, Eigen::Ref<VecX> q, Eigen::Ref<VecX> qd, Eigen::Ref<VecX> qdd) {
         motion->evaluateJoints(t, scale, q, qd, qdd);
-        dyn.setTime(t);
       };
       return verify(model, &dyn, sampler, motion->duration(scale), o);
     };

@@ -79,6 +79,13 @@ void NewtonEulerDynamics::compute(int robot, const Eigen::Ref<const VecX>& q, co
   tau = dynamics::rnea(impl_->robots[i], impl_->ws[i], q, qd, qdd, impl_->g);
 }
 
+bool NewtonEulerDynamics::computeBatch(int robot, const Eigen::Ref<const MatX>& Q, const Eigen::Ref<const MatX>& Qd,
+                                       const Eigen::Ref<const MatX>& Qdd, Eigen::Ref<MatX> Tau) {
+  const auto i = static_cast<std::size_t>(robot);
+  dynamics::rneaBatch(impl_->robots[i], impl_->ws[i], Q, Qd, Qdd, Tau, impl_->g);
+  return true;
+}
+
 // ---------------------------------------------------------------------------------------------
 void VerifyOptions::validate() const {
   auto positive = [](double v, const char* what) {
@@ -310,185 +317,220 @@ VerificationReport verify(const CollisionModel& model, InverseDynamics* dynamics
   long k = 0;          // next grid index
   long out = 0;        // next output column
   bool first = true;
-  for (;;) {
-    const double tg = k == grid.intervals ? duration : static_cast<double>(k) * hc;
-    const double eps_t = 1e-12 * std::max(1.0, tg);
-    double t = tg;
-    bool on_grid = true;
-    if (ei < extra.size() && extra[ei] < tg - eps_t) {
-      t = extra[ei++];
-      on_grid = false;
-    } else {
-      while (ei < extra.size() && extra[ei] <= tg + eps_t) ++ei;  // the grid state covers it
-    }
-    const bool last = on_grid && k == grid.intervals;
-    const bool output = on_grid && (k % grid.m == 0 || last);
-    ++rep.checked_states;
-
-    sampler(t, q, qd, qdd);
-    if (opt.check_torque) {
-      dynamics->prepare(t, q, qd, qdd);
-      computeTorques(model, *dynamics, q, qd, qdd, tau);
-    }
-
-    double L = 0.0;
-    const double dt = t - t_prev;
-    for (int j = 0; j < n; ++j) {
-      const JointLimits& l = joints[static_cast<std::size_t>(j)].limits;
-      const std::string& name = joints[static_cast<std::size_t>(j)].name;
-      const double span_tol = opt.tolerance * std::max(1.0, l.q_max - l.q_min);
-      if (q[j] < l.q_min - span_tol || q[j] > l.q_max + span_tol)
-        violate(Verdict::PositionLimit, j, name, t, q, q[j], q[j] < l.q_min ? l.q_min : l.q_max);
-      const double rv = std::abs(qd[j]) / l.v_max;
-      auto& pv = rep.velocity[static_cast<std::size_t>(j)];
-      if (rv > pv.ratio) pv = {rv, t};
-      if (rv > tol) violate(Verdict::VelocityLimit, j, name, t, q, std::abs(qd[j]), l.v_max);
-      // Braking (|qd| decreasing) against d_max, speeding up against a_max (actuator law).
-      const double a_lim = (qd[j] * qdd[j] < 0.0 && l.d_max > 0.0) ? l.d_max : l.a_max;
-      const double ra = std::abs(qdd[j]) / a_lim;
-      auto& pa = rep.acceleration[static_cast<std::size_t>(j)];
-      if (ra > pa.ratio) pa = {ra, t};
-      if (ra > tol) violate(Verdict::AccelerationLimit, j, name, t, q, std::abs(qdd[j]), a_lim);
-      if (opt.check_torque) {
-        const double rt = std::abs(tau[j]) / l.effort_max;
-        auto& pt = rep.torque[static_cast<std::size_t>(j)];
-        if (rt > pt.ratio) pt = {rt, t};
-        if (rt > tol) violate(Verdict::TorqueLimit, j, name, t, q, std::abs(tau[j]), l.effort_max);
-        L += rt * rt;
+  // States are sampled and their torques computed in blocks of kBlock (InverseDynamics::
+  // computeBatch: several states per SIMD instruction), then checked one by one in time order.
+  constexpr int kBlock = 64;
+  struct Slot {
+    double t;
+    bool on_grid, last, output;
+  };
+  Slot slots[kBlock];
+  MatX Qb(n, kBlock), Qdb(n, kBlock), Qddb(n, kBlock), Taub = MatX::Zero(n, kBlock);
+  for (bool done = false; !done;) {
+    int filled = 0;
+    while (filled < kBlock && !done) {
+      const double tg = k == grid.intervals ? duration : static_cast<double>(k) * hc;
+      const double eps_t = 1e-12 * std::max(1.0, tg);
+      Slot& s = slots[filled];
+      s.t = tg;
+      s.on_grid = true;
+      if (ei < extra.size() && extra[ei] < tg - eps_t) {
+        s.t = extra[ei++];
+        s.on_grid = false;
+      } else {
+        while (ei < extra.size() && extra[ei] <= tg + eps_t) ++ei;  // the grid state covers it
       }
-      // Between the previous checked state and this one: what q̇ and q say about q̈.
-      if (!first && dt > 0.0) {
-        const double A = accelerationBound(l);
-        const double dv = std::abs(qd[j] - qd_prev[j]);
-        const double fd = dv / dt;  // least peak |q̈| of any motion with these two velocities
-        if (fd / A > pa.ratio) pa = {fd / A, t_prev};
-        if (dv > A * dt * tol + 1e-9 * l.v_max) {
-          violate(Verdict::AccelerationLimit, j, name, t_prev, q_prev, fd, A);
-        } else {
-          const double e = std::abs(q[j] - q_prev[j] - 0.5 * dt * (qd[j] + qd_prev[j]));
-          if (e > 0.25 * A * dt * dt * tol + opt.position_resolution)
-            violate(Verdict::InconsistentDerivatives, j, name, t_prev, q_prev, e / dt, 0.25 * A * dt);
+      s.last = s.on_grid && k == grid.intervals;
+      s.output = s.on_grid && (k % grid.m == 0 || s.last);
+      sampler(s.t, Qb.col(filled), Qdb.col(filled), Qddb.col(filled));
+      ++filled;
+      if (s.on_grid) {
+        if (s.last) done = true;
+        ++k;
+      }
+    }
+    if (opt.check_torque) {
+      bool batched = true;
+      for (int i = 0; i < model.robotCount() && batched; ++i) {
+        const int off = model.robotOffset(i), ni = model.robot(i).dof();
+        batched = dynamics->computeBatch(i, Qb.block(off, 0, ni, filled), Qdb.block(off, 0, ni, filled),
+                                         Qddb.block(off, 0, ni, filled), Taub.block(off, 0, ni, filled));
+      }
+      if (!batched) {
+        for (int b = 0; b < filled; ++b) {
+          q = Qb.col(b);
+          qd = Qdb.col(b);
+          qdd = Qddb.col(b);
+          dynamics->prepare(slots[b].t, q, qd, qdd);
+          computeTorques(model, *dynamics, q, qd, qdd, tau);
+          Taub.col(b) = tau;
         }
       }
-      if (opt.require_rest && (first || last) && std::abs(qd[j]) > opt.tolerance * l.v_max)
-        violate(Verdict::NotAtRest, j, name, t, q, std::abs(qd[j]), 0.0);
-      // Jerk (joints with j_max), one derivative above the acceleration checks: what q̈ and q̇
-      // say about the jerk between the previous checked state and this one.
-      if (l.j_max > 0.0) {
-        const double J = l.j_max;
+    }
+    for (int b = 0; b < filled; ++b) {
+      const double t = slots[b].t;
+      const bool last = slots[b].last, output = slots[b].output;
+      ++rep.checked_states;
+      q = Qb.col(b);
+      qd = Qdb.col(b);
+      qdd = Qddb.col(b);
+      tau = Taub.col(b);
+
+      double L = 0.0;
+      const double dt = t - t_prev;
+      for (int j = 0; j < n; ++j) {
+        const JointLimits& l = joints[static_cast<std::size_t>(j)].limits;
+        const std::string& name = joints[static_cast<std::size_t>(j)].name;
+        const double span_tol = opt.tolerance * std::max(1.0, l.q_max - l.q_min);
+        if (q[j] < l.q_min - span_tol || q[j] > l.q_max + span_tol)
+          violate(Verdict::PositionLimit, j, name, t, q, q[j], q[j] < l.q_min ? l.q_min : l.q_max);
+        const double rv = std::abs(qd[j]) / l.v_max;
+        auto& pv = rep.velocity[static_cast<std::size_t>(j)];
+        if (rv > pv.ratio) pv = {rv, t};
+        if (rv > tol) violate(Verdict::VelocityLimit, j, name, t, q, std::abs(qd[j]), l.v_max);
+        // Braking (|qd| decreasing) against d_max, speeding up against a_max (actuator law).
+        const double a_lim = (qd[j] * qdd[j] < 0.0 && l.d_max > 0.0) ? l.d_max : l.a_max;
+        const double ra = std::abs(qdd[j]) / a_lim;
+        auto& pa = rep.acceleration[static_cast<std::size_t>(j)];
+        if (ra > pa.ratio) pa = {ra, t};
+        if (ra > tol) violate(Verdict::AccelerationLimit, j, name, t, q, std::abs(qdd[j]), a_lim);
+        if (opt.check_torque) {
+          const double rt = std::abs(tau[j]) / l.effort_max;
+          auto& pt = rep.torque[static_cast<std::size_t>(j)];
+          if (rt > pt.ratio) pt = {rt, t};
+          if (rt > tol) violate(Verdict::TorqueLimit, j, name, t, q, std::abs(tau[j]), l.effort_max);
+          L += rt * rt;
+        }
+        // Between the previous checked state and this one: what q̇ and q say about q̈.
         if (!first && dt > 0.0) {
-          const double da = std::abs(qdd[j] - qdd_prev[j]);
-          const double rj = da / dt / J;  // least peak |jerk| of any motion with these accelerations
-          auto& pj = rep.jerk[static_cast<std::size_t>(j)];
-          if (rj > pj.ratio) pj = {rj, t_prev};
-          if (opt.check_jerk) {
-            if (da > J * dt * tol + 1e-9 * l.a_max) {
-              violate(Verdict::JerkLimit, j, name, t_prev, q_prev, da / dt, J);
-            } else {
-              const double e = std::abs(qd[j] - qd_prev[j] - 0.5 * dt * (qdd[j] + qdd_prev[j]));
-              if (e > 0.25 * J * dt * dt * tol + 1e-12 * l.v_max)
-                violate(Verdict::JerkLimit, j, name, t_prev, q_prev, 4.0 * e / (dt * dt), J);
+          const double A = accelerationBound(l);
+          const double dv = std::abs(qd[j] - qd_prev[j]);
+          const double fd = dv / dt;  // least peak |q̈| of any motion with these two velocities
+          if (fd / A > pa.ratio) pa = {fd / A, t_prev};
+          if (dv > A * dt * tol + 1e-9 * l.v_max) {
+            violate(Verdict::AccelerationLimit, j, name, t_prev, q_prev, fd, A);
+          } else {
+            const double e = std::abs(q[j] - q_prev[j] - 0.5 * dt * (qd[j] + qd_prev[j]));
+            if (e > 0.25 * A * dt * dt * tol + opt.position_resolution)
+              violate(Verdict::InconsistentDerivatives, j, name, t_prev, q_prev, e / dt, 0.25 * A * dt);
+          }
+        }
+        if (opt.require_rest && (first || last) && std::abs(qd[j]) > opt.tolerance * l.v_max)
+          violate(Verdict::NotAtRest, j, name, t, q, std::abs(qd[j]), 0.0);
+        // Jerk (joints with j_max), one derivative above the acceleration checks: what q̈ and q̇
+        // say about the jerk between the previous checked state and this one.
+        if (l.j_max > 0.0) {
+          const double J = l.j_max;
+          if (!first && dt > 0.0) {
+            const double da = std::abs(qdd[j] - qdd_prev[j]);
+            const double rj = da / dt / J;  // least peak |jerk| of any motion with these accelerations
+            auto& pj = rep.jerk[static_cast<std::size_t>(j)];
+            if (rj > pj.ratio) pj = {rj, t_prev};
+            if (opt.check_jerk) {
+              if (da > J * dt * tol + 1e-9 * l.a_max) {
+                violate(Verdict::JerkLimit, j, name, t_prev, q_prev, da / dt, J);
+              } else {
+                const double e = std::abs(qd[j] - qd_prev[j] - 0.5 * dt * (qdd[j] + qdd_prev[j]));
+                if (e > 0.25 * J * dt * dt * tol + 1e-12 * l.v_max)
+                  violate(Verdict::JerkLimit, j, name, t_prev, q_prev, 4.0 * e / (dt * dt), J);
+              }
             }
           }
-        }
-        // At rest before the start and after the end: q̈ must start and end at 0.
-        if (opt.require_rest && (first || last) && std::abs(qdd[j]) > opt.tolerance * l.a_max) {
-          ++rep.acceleration_jumps;
-          if (opt.check_jerk)
-            violate(Verdict::JerkLimit, j, name, t, q, std::numeric_limits<double>::infinity(), J);
-        }
-      }
-    }
-    // SPEC table 3.1, trapezoid rule over the checked states.
-    if (!first) rep.criteria.quadratic_effort += 0.5 * (L + L_prev) * dt;
-    L_prev = L;
-
-    if (opt.check_collision && !collision_found) {
-      // Exact check of a state; returns true (and records the violation) in collision.
-      auto collides = [&](const VecX& qs, double ts) {
-        ++rep.collision_states;
-        if (!checkCollision(model, cws, qs, state_req, cres)) return false;
-        collision_found = true;
-        violate(Verdict::Collision, -1, pairName(model, cres), ts, qs, 0.0, 0.0);
-        return true;
-      };
-      // Certified check of the chord qa -> qb (times ta, tb).
-      auto chordCollides = [&](const VecX& qa, double ta, const VecX& qb, double tb) {
-        checkMotion(model, cws, qa, qb, exact_req, mres);
-        rep.collision_states += mres.states_checked;
-        if (mres.valid) return false;
-        collision_found = true;
-        // The certified prefix ends at a checked state before the contact (within
-        // min_clearance + the margin of it, or earlier); walk on from there in steps of min_clearance to report a configuration that does collide.
-        double f = mres.last_valid;
-        std::string name =
-            mres.states_checked > 0 ? pairName(model, mres.collision) : "motion check gave up (max_checks)";
-        const VecX qf = qa + f * (qb - qa);
-        MotionRequest walk;
-        walk.resolution = MotionResolution::DisplacementBound;
-        walk.max_displacement = exact_req.min_clearance;
-        walk.collision = state_req;
-        MotionResult wres;
-        checkMotion(model, cws, qf, qb, walk, wres);
-        if (!wres.valid && wres.states_checked > 0) {
-          const int m = std::max(1, static_cast<int>(std::ceil(wres.displacement_bound / walk.max_displacement)));
-          f += (1.0 - f) * static_cast<double>(wres.states_checked - 1) / m;
-          name = pairName(model, wres.collision);
-          violate(Verdict::Collision, -1, name, ta + f * (tb - ta), VecX(qa + f * (qb - qa)), 0.0, 0.0);
-          return true;
-        }
-        // The chord only comes within the contact tolerance (plus the margin): the motion may
-        // touch a little later. Look ahead along the actual motion (steps of hc/20, at most 50
-        // check intervals) for the first colliding state and report it; if there is none, the
-        // near contact itself is the violation. Either way the verdict is the same; only the
-        // reported time and configuration differ, and they no longer depend on the check grid.
-        VecX qw(n), qdw(n), qddw(n);
-        for (int i = 1; i <= 1000; ++i) {
-          const double tw = tb + i * hc / 20.0;
-          if (tw > duration) break;
-          sampler(tw, qw, qdw, qddw);
-          ++rep.collision_states;
-          if (checkCollision(model, cws, qw, state_req, cres)) {
-            violate(Verdict::Collision, -1, pairName(model, cres), tw, qw, 0.0, 0.0);
-            return true;
+          // At rest before the start and after the end: q̈ must start and end at 0.
+          if (opt.require_rest && (first || last) && std::abs(qdd[j]) > opt.tolerance * l.a_max) {
+            ++rep.acceleration_jumps;
+            if (opt.check_jerk)
+              violate(Verdict::JerkLimit, j, name, t, q, std::numeric_limits<double>::infinity(), J);
           }
         }
-        violate(Verdict::Collision, -1, name + " (within the contact tolerance)", ta + f * (tb - ta),
-                VecX(qa + f * (qb - qa)), 0.0, 0.0);
-        return true;
-      };
-      if (first)
-        collides(q, t);
-      else if (!collision_found)
-        chordCollides(q_prev, t_prev, q, t);
-      if (opt.clearance_period > 0.0 && t >= next_distance_time) {
-        next_distance_time += opt.clearance_period;
-        ++rep.distance_queries;
-        checkCollision(model, cws, q, dist_req, cres);
-        const double c = cres.in_collision ? 0.0 : cres.clearance;
-        if (c < rep.min_clearance) {
-          rep.min_clearance = c;
-          rep.min_clearance_time = t;
+      }
+      // SPEC table 3.1, trapezoid rule over the checked states.
+      if (!first) rep.criteria.quadratic_effort += 0.5 * (L + L_prev) * dt;
+      L_prev = L;
+
+      if (opt.check_collision && !collision_found) {
+        // Exact check of a state; returns true (and records the violation) in collision.
+        auto collides = [&](const VecX& qs, double ts) {
+          ++rep.collision_states;
+          if (!checkCollision(model, cws, qs, state_req, cres)) return false;
+          collision_found = true;
+          violate(Verdict::Collision, -1, pairName(model, cres), ts, qs, 0.0, 0.0);
+          return true;
+        };
+        // Certified check of the chord qa -> qb (times ta, tb).
+        auto chordCollides = [&](const VecX& qa, double ta, const VecX& qb, double tb) {
+          checkMotion(model, cws, qa, qb, exact_req, mres);
+          rep.collision_states += mres.states_checked;
+          if (mres.valid) return false;
+          collision_found = true;
+          // The certified prefix ends at a checked state before the contact (within
+          // min_clearance + the margin of it, or earlier); walk on from there in steps of min_clearance to report a configuration that does collide.
+          double f = mres.last_valid;
+          std::string name =
+              mres.states_checked > 0 ? pairName(model, mres.collision) : "motion check gave up (max_checks)";
+          const VecX qf = qa + f * (qb - qa);
+          MotionRequest walk;
+          walk.resolution = MotionResolution::DisplacementBound;
+          walk.max_displacement = exact_req.min_clearance;
+          walk.collision = state_req;
+          MotionResult wres;
+          checkMotion(model, cws, qf, qb, walk, wres);
+          if (!wres.valid && wres.states_checked > 0) {
+            const int m = std::max(1, static_cast<int>(std::ceil(wres.displacement_bound / walk.max_displacement)));
+            f += (1.0 - f) * static_cast<double>(wres.states_checked - 1) / m;
+            name = pairName(model, wres.collision);
+            violate(Verdict::Collision, -1, name, ta + f * (tb - ta), VecX(qa + f * (qb - qa)), 0.0, 0.0);
+            return true;
+          }
+          // The chord only comes within the contact tolerance (plus the margin): the motion may
+          // touch a little later. Look ahead along the actual motion (steps of hc/20, at most 50
+          // check intervals) for the first colliding state and report it; if there is none, the
+          // near contact itself is the violation. Either way the verdict is the same; only the
+          // reported time and configuration differ, and they no longer depend on the check grid.
+          VecX qw(n), qdw(n), qddw(n);
+          for (int i = 1; i <= 1000; ++i) {
+            const double tw = tb + i * hc / 20.0;
+            if (tw > duration) break;
+            sampler(tw, qw, qdw, qddw);
+            ++rep.collision_states;
+            if (checkCollision(model, cws, qw, state_req, cres)) {
+              violate(Verdict::Collision, -1, pairName(model, cres), tw, qw, 0.0, 0.0);
+              return true;
+            }
+          }
+          violate(Verdict::Collision, -1, name + " (within the contact tolerance)", ta + f * (tb - ta),
+                  VecX(qa + f * (qb - qa)), 0.0, 0.0);
+          return true;
+        };
+        if (first)
+          collides(q, t);
+        else if (!collision_found)
+          chordCollides(q_prev, t_prev, q, t);
+        if (opt.clearance_period > 0.0 && t >= next_distance_time) {
+          next_distance_time += opt.clearance_period;
+          ++rep.distance_queries;
+          checkCollision(model, cws, q, dist_req, cres);
+          const double c = cres.in_collision ? 0.0 : cres.clearance;
+          if (c < rep.min_clearance) {
+            rep.min_clearance = c;
+            rep.min_clearance_time = t;
+          }
         }
       }
-    }
 
-    if (output && opt.keep_samples && out < count) {
-      rep.samples.t[static_cast<std::size_t>(out)] = t;
-      rep.samples.q.col(out) = q;
-      rep.samples.qd.col(out) = qd;
-      rep.samples.qdd.col(out) = qdd;
-      rep.samples.tau.col(out) = tau;
-    }
-    if (output) ++out;
-    q_prev = q;
-    qd_prev = qd;
-    qdd_prev = qdd;
-    t_prev = t;
-    first = false;
-    if (on_grid) {
-      if (last) break;
-      ++k;
+      if (output && opt.keep_samples && out < count) {
+        rep.samples.t[static_cast<std::size_t>(out)] = t;
+        rep.samples.q.col(out) = q;
+        rep.samples.qd.col(out) = qd;
+        rep.samples.qdd.col(out) = qdd;
+        rep.samples.tau.col(out) = tau;
+      }
+      if (output) ++out;
+      q_prev = q;
+      qd_prev = qd;
+      qdd_prev = qdd;
+      t_prev = t;
+      first = false;
     }
   }
   if (collision_found) rep.min_clearance = 0.0;

@@ -153,7 +153,7 @@ class CooperativeMotion {
 /// InverseDynamics of every robot of `model` under the object's load: setTime(t) computes the
 /// object's Newton-Euler wrench at t (objectWrench) and its minimum-norm split over the grasps;
 /// compute(robot) adds the carrier's share to its last body (addAppliedWrench) before rnea.
-/// verify() calls the sampler (which calls setTime) just before compute, sample by sample.
+/// verify() calls prepare(t) (= setTime(t)) just before the compute calls of each state.
 class CooperativeDynamics : public InverseDynamics {
  public:
   CooperativeDynamics(const CollisionModel& model, const CooperativeRequest& request,
@@ -162,6 +162,10 @@ class CooperativeDynamics : public InverseDynamics {
   int robotCount() const override;
   void compute(int robot, const Eigen::Ref<const VecX>& q, const Eigen::Ref<const VecX>& qd,
                const Eigen::Ref<const VecX>& qdd, Eigen::Ref<VecX> tau) override;
+  /// setTime(t): verify() samples several states ahead of their torques, so the time comes
+  /// from here, not from a side effect of the sampler.
+  void prepare(double t, const Eigen::Ref<const VecX>& q, const Eigen::Ref<const VecX>& qd,
+               const Eigen::Ref<const VecX>& qdd) override;
   void setScale(double scale);
   void setTime(double t);
   const dynamics::Wrench& total() const;       ///< object wrench at the last setTime, about its CG

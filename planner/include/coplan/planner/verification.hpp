@@ -30,6 +30,15 @@ class InverseDynamics {
   /// calls of that state: a load shared by several robots (a carried object) is set up here.
   virtual void prepare(double /*t*/, const Eigen::Ref<const VecX>& /*q*/, const Eigen::Ref<const VecX>& /*qd*/,
                        const Eigen::Ref<const VecX>& /*qdd*/) {}
+  /// Torques of `robot` for several states at once (columns of Q, Qd, Qdd; Tau the same size),
+  /// as compute() would give them state by state. Returns false, writing nothing, when this
+  /// dynamics cannot (the default, and any dynamics that needs prepare()): verify() then calls
+  /// prepare() and compute() state by state. When it returns true, verify() calls neither for
+  /// those states.
+  virtual bool computeBatch(int /*robot*/, const Eigen::Ref<const MatX>& /*Q*/, const Eigen::Ref<const MatX>& /*Qd*/,
+                            const Eigen::Ref<const MatX>& /*Qdd*/, Eigen::Ref<MatX> /*Tau*/) {
+    return false;
+  }
 };
 
 /// Rigid payload held at a robot's grasp point (dynamics::withPayload).
@@ -52,6 +61,9 @@ class NewtonEulerDynamics : public InverseDynamics {
   int robotCount() const override;
   void compute(int robot, const Eigen::Ref<const VecX>& q, const Eigen::Ref<const VecX>& qd,
                const Eigen::Ref<const VecX>& qdd, Eigen::Ref<VecX> tau) override;
+  /// dynamics::rneaBatch: the states one per SIMD lane.
+  bool computeBatch(int robot, const Eigen::Ref<const MatX>& Q, const Eigen::Ref<const MatX>& Qd,
+                    const Eigen::Ref<const MatX>& Qdd, Eigen::Ref<MatX> Tau) override;
   /// The robot models actually used (payloads folded in).
   const RobotModel& robot(int i) const;
 
@@ -60,7 +72,10 @@ class NewtonEulerDynamics : public InverseDynamics {
   std::unique_ptr<Impl> impl_;
 };
 
-/// Any trajectory: fills q, q̇, q̈ (stacked, size dof) at time t in [0, duration].
+/// Any trajectory: fills q, q̇, q̈ (stacked, size dof) at time t in [0, duration]. verify()
+/// samples a block of states before their torques and checks and may sample again out of order
+/// (locating a collision), so a sampler must be a pure function of t; what the dynamics needs
+/// per state comes through InverseDynamics::prepare.
 using TrajectorySampler = std::function<void(double t, Eigen::Ref<VecX> q, Eigen::Ref<VecX> qd, Eigen::Ref<VecX> qdd)>;
 
 /// Kinds of violation. InconsistentDerivatives: the sampled q̇ disagrees with the motion of q
