@@ -164,6 +164,11 @@ void computeTorques(const CollisionModel& model, InverseDynamics& dyn, const Vec
 
 namespace {
 
+// Whether x / y > r may hold (y > 0, r >= 0): a multiplication with a margin far above its
+// rounding, so that the division, and the exact comparison after it, run only on the few states
+// that can set a new peak or break a limit. Peaks and verdicts stay those of the plain quotient.
+inline bool mayExceed(double x, double y, double r) { return x >= r * y * (1.0 - 1e-12); }
+
 // Acceleration bound of a joint: speeding up within a_max, braking within d_max (actuator law).
 double accelerationBound(const JointLimits& l) { return std::max(l.a_max, l.d_max); }
 
@@ -384,17 +389,22 @@ VerificationReport verify(const CollisionModel& model, InverseDynamics* dynamics
         const double span_tol = opt.tolerance * std::max(1.0, l.q_max - l.q_min);
         if (q[j] < l.q_min - span_tol || q[j] > l.q_max + span_tol)
           violate(Verdict::PositionLimit, j, name, t, q, q[j], q[j] < l.q_min ? l.q_min : l.q_max);
-        const double rv = std::abs(qd[j]) / l.v_max;
         auto& pv = rep.velocity[static_cast<std::size_t>(j)];
-        if (rv > pv.ratio) pv = {rv, t};
-        if (rv > tol) violate(Verdict::VelocityLimit, j, name, t, q, std::abs(qd[j]), l.v_max);
+        if (mayExceed(std::abs(qd[j]), l.v_max, std::min(pv.ratio, tol))) {
+          const double rv = std::abs(qd[j]) / l.v_max;
+          if (rv > pv.ratio) pv = {rv, t};
+          if (rv > tol) violate(Verdict::VelocityLimit, j, name, t, q, std::abs(qd[j]), l.v_max);
+        }
         // Braking (|qd| decreasing) against d_max, speeding up against a_max (actuator law).
         const double a_lim = (qd[j] * qdd[j] < 0.0 && l.d_max > 0.0) ? l.d_max : l.a_max;
-        const double ra = std::abs(qdd[j]) / a_lim;
         auto& pa = rep.acceleration[static_cast<std::size_t>(j)];
-        if (ra > pa.ratio) pa = {ra, t};
-        if (ra > tol) violate(Verdict::AccelerationLimit, j, name, t, q, std::abs(qdd[j]), a_lim);
+        if (mayExceed(std::abs(qdd[j]), a_lim, std::min(pa.ratio, tol))) {
+          const double ra = std::abs(qdd[j]) / a_lim;
+          if (ra > pa.ratio) pa = {ra, t};
+          if (ra > tol) violate(Verdict::AccelerationLimit, j, name, t, q, std::abs(qdd[j]), a_lim);
+        }
         if (opt.check_torque) {
+          // Always divided: the effort criterion sums every ratio.
           const double rt = std::abs(tau[j]) / l.effort_max;
           auto& pt = rep.torque[static_cast<std::size_t>(j)];
           if (rt > pt.ratio) pt = {rt, t};
@@ -405,10 +415,13 @@ VerificationReport verify(const CollisionModel& model, InverseDynamics* dynamics
         if (!first && dt > 0.0) {
           const double A = accelerationBound(l);
           const double dv = std::abs(qd[j] - qd_prev[j]);
-          const double fd = dv / dt;  // least peak |q̈| of any motion with these two velocities
-          if (fd / A > pa.ratio) pa = {fd / A, t_prev};
+          // dv / dt: the least peak |q̈| of any motion with these two velocities.
+          if (mayExceed(dv, dt * A, pa.ratio)) {
+            const double r = dv / (dt * A);
+            if (r > pa.ratio) pa = {r, t_prev};
+          }
           if (dv > A * dt * tol + 1e-9 * l.v_max) {
-            violate(Verdict::AccelerationLimit, j, name, t_prev, q_prev, fd, A);
+            violate(Verdict::AccelerationLimit, j, name, t_prev, q_prev, dv / dt, A);
           } else {
             const double e = std::abs(q[j] - q_prev[j] - 0.5 * dt * (qd[j] + qd_prev[j]));
             if (e > 0.25 * A * dt * dt * tol + opt.position_resolution)
@@ -423,9 +436,12 @@ VerificationReport verify(const CollisionModel& model, InverseDynamics* dynamics
           const double J = l.j_max;
           if (!first && dt > 0.0) {
             const double da = std::abs(qdd[j] - qdd_prev[j]);
-            const double rj = da / dt / J;  // least peak |jerk| of any motion with these accelerations
+            // da / dt / J: the least peak |jerk| of any motion with these accelerations.
             auto& pj = rep.jerk[static_cast<std::size_t>(j)];
-            if (rj > pj.ratio) pj = {rj, t_prev};
+            if (mayExceed(da, dt * J, pj.ratio)) {
+              const double rj = da / (dt * J);
+              if (rj > pj.ratio) pj = {rj, t_prev};
+            }
             if (opt.check_jerk) {
               if (da > J * dt * tol + 1e-9 * l.a_max) {
                 violate(Verdict::JerkLimit, j, name, t_prev, q_prev, da / dt, J);
