@@ -25,6 +25,12 @@ target_link_libraries(test_kinematics PRIVATE coplan_kdl_support)
 coplan_test(test_inverse_kinematics)
 coplan_test(test_newton_euler)
 target_link_libraries(test_newton_euler PRIVATE coplan_kdl_support)
+# COPLAN_SIMD narrows rneaBatch's instruction set; read once per process, so one process each.
+foreach(isa scalar sse2)
+  add_test(NAME NewtonEuler.SimdEnvironmentVariable.${isa}
+           COMMAND test_newton_euler --gtest_filter=NewtonEuler.SimdEnvironmentVariableNarrowsTheChoice)
+  set_tests_properties(NewtonEuler.SimdEnvironmentVariable.${isa} PROPERTIES ENVIRONMENT COPLAN_SIMD=${isa})
+endforeach()
 coplan_test(test_urdf_import)
 target_link_libraries(test_urdf_import PRIVATE coplan_kdl_support urdfdom::urdfdom_model)  # the test's independent URDF path
 if(TARGET coplan)

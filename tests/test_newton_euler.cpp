@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdio>
+#include <cstdlib>
 #include <functional>
 #include <random>
 #include <string>
@@ -492,6 +493,30 @@ TEST(NewtonEuler, RneaBatchEqualsRneaOnEveryInstructionSet) {
       EXPECT_LE(relativeError(VecX(out.col(k)), VecX(dynamics::rnea(model, ws, Q.col(k), Qd.col(k), Qdd.col(k), g, off))),
                 1e-12);
   });
+}
+
+// Run by ctest with COPLAN_SIMD=scalar and =sse2 (tests/CMakeLists.txt); skipped without it.
+TEST(NewtonEuler, SimdEnvironmentVariableNarrowsTheChoice) {
+  const char* env = std::getenv("COPLAN_SIMD");
+  if (!env) GTEST_SKIP() << "COPLAN_SIMD not set";
+  const std::string want(env);
+  ASSERT_TRUE(want == "scalar" || want == "sse2") << "the test knows scalar and sse2, got " << want;
+  if (want == "sse2" && !dynamics::simdIsaAvailable(dynamics::SimdIsa::Sse2)) GTEST_SKIP() << "no SSE2 kernel here";
+  EXPECT_STREQ(dynamics::simdIsaName(dynamics::bestSimdIsa()), want.c_str());
+  // Best now runs that kernel: bit for bit what asking for it by name gives.
+  const RobotModel model = loadRobot("panda");
+  Workspace ws(model);
+  std::mt19937_64 rng(3);
+  MatX Q(model.dof(), 9), Qd(model.dof(), 9), Qdd(model.dof(), 9), best(model.dof(), 9), named(model.dof(), 9);
+  for (int k = 0; k < 9; ++k) {
+    const State s = randomState(model, rng);
+    Q.col(k) = s.q, Qd.col(k) = s.qd, Qdd.col(k) = s.qdd;
+  }
+  dynamics::rneaBatch(model, ws, Q, Qd, Qdd, best);
+  dynamics::rneaBatch(model, ws, Q, Qd, Qdd, named, dynamics::standardGravity(), {}, dynamics::bestSimdIsa());
+  EXPECT_TRUE((best.array() == named.array()).all());
+  // Every kernel the CPU has stays available by name.
+  EXPECT_TRUE(dynamics::simdIsaAvailable(dynamics::SimdIsa::Scalar));
 }
 
 TEST(NewtonEuler, RneaBatchRejectsMismatchedSizes) {

@@ -1,6 +1,7 @@
 #include "coplan/dynamics/newton_euler.hpp"
 
 #include <cmath>
+#include <cstdlib>
 #include <new>
 #include <stdexcept>
 #include <string>
@@ -241,8 +242,22 @@ SimdIsa detectBestIsa() {
 
 }  // namespace
 
+// COPLAN_SIMD=scalar|sse2|avx2|avx512 narrows the choice (to compare kernels end to end, or to
+// rule one out); a set the CPU lacks, or an unknown name, leaves the detected one.
+SimdIsa chosenIsa() {
+  const SimdIsa detected = detectBestIsa();
+  const char* env = std::getenv("COPLAN_SIMD");
+  if (!env) return detected;
+  const std::string v(env);
+  for (const SimdIsa isa : {SimdIsa::Scalar, SimdIsa::Sse2, SimdIsa::Avx2, SimdIsa::Avx512})
+    if (v == simdIsaName(isa) && static_cast<int>(isa) <= static_cast<int>(detected) &&
+        (isa == SimdIsa::Scalar || batchKernel(isa)))
+      return isa;
+  return detected;
+}
+
 SimdIsa bestSimdIsa() {
-  static const SimdIsa best = detectBestIsa();
+  static const SimdIsa best = chosenIsa();
   return best;
 }
 
@@ -253,8 +268,8 @@ bool simdIsaAvailable(SimdIsa isa) {
     default: break;
   }
   if (!batchKernel(isa)) return false;
-  const SimdIsa best = bestSimdIsa();
-  return static_cast<int>(isa) <= static_cast<int>(best);
+  static const SimdIsa detected = detectBestIsa();
+  return static_cast<int>(isa) <= static_cast<int>(detected);
 }
 
 const char* simdIsaName(SimdIsa isa) {

@@ -70,7 +70,8 @@ const VecX& rnea(const RobotModel& model, Workspace& ws, const Eigen::Ref<const 
 /// Instruction sets rneaBatch can run on. Best: the widest this CPU has (AVX-512, AVX2 with FMA,
 /// SSE2 on any x86-64; Scalar elsewhere).
 enum class SimdIsa { Best, Scalar, Sse2, Avx2, Avx512 };
-/// The instruction set Best stands for on this machine.
+/// The instruction set Best stands for on this machine: the widest it has, or a narrower one
+/// named by the environment variable COPLAN_SIMD (scalar, sse2, avx2, avx512), read once.
 SimdIsa bestSimdIsa();
 /// Whether rneaBatch can use `isa` here (this CPU has it and the library was built with it).
 bool simdIsaAvailable(SimdIsa isa);
