@@ -313,6 +313,55 @@ TEST(Verification, VelocityJumpsAreInfiniteAccelerations) {
   EXPECT_EQ(ok.velocity_jumps, 0);
 }
 
+// A sampler's piece boundaries (VerifyOptions::boundary_times): a velocity step far below what
+// the 1 kHz grid sees (A h) is a jump there, and a smooth motion through the same time is not.
+TEST(Verification, BoundaryTimesCatchSmallVelocitySteps) {
+  const RobotModel robot = loadRobot("planar2");
+  const CollisionModel model = scene(robot);
+  NewtonEulerDynamics dyn(model);
+  const double tb = 0.5, T = 1.0;
+  const double A = std::max(robot.joints[0].limits.a_max, robot.joints[0].limits.d_max);
+  const double step = 0.05 * A * 1e-3;  // 1/20 of the grid's finite-difference threshold
+  // Joint 1 at constant velocity, which steps by `step` at tb; joint 2 at rest.
+  auto stepped = [&](double t, Eigen::Ref<VecX> q, Eigen::Ref<VecX> qd, Eigen::Ref<VecX> qdd) {
+    const double v1 = 0.2, v2 = 0.2 + step;
+    q = kQa;
+    qd.setZero();
+    qdd.setZero();
+    q[0] += t < tb ? v1 * t : v1 * tb + v2 * (t - tb);
+    qd[0] = t < tb ? v1 : v2;
+  };
+  // Joint 1 at constant acceleration through tb: q̇ changes by 2 ε a across it, no step.
+  auto smooth = [&](double t, Eigen::Ref<VecX> q, Eigen::Ref<VecX> qd, Eigen::Ref<VecX> qdd) {
+    const JointLimits& l = robot.joints[0].limits;
+    const double a = std::min(0.9 * l.a_max, 0.5 * l.v_max / T);  // within v_max until T
+    q = kQa;
+    qd.setZero();
+    qdd.setZero();
+    q[0] += 0.1 * t + 0.5 * a * t * t;
+    qd[0] = 0.1 + a * t;
+    qdd[0] = a;
+  };
+  VerifyOptions opt;
+  opt.require_rest = false;
+  opt.check_collision = false;
+  const VerificationReport blind = verify(model, &dyn, stepped, T, opt);
+  EXPECT_TRUE(blind.verified()) << "the grid alone was expected to miss a step this small: " << toString(blind.verdict);
+  opt.boundary_times = {tb, 0.0, T, 2.0 * T};  // outside (0, T): ignored
+  const VerificationReport seen = verify(model, &dyn, stepped, T, opt);
+  EXPECT_EQ(seen.verdict, Verdict::AccelerationLimit);
+  EXPECT_EQ(seen.velocity_jumps, 1);
+  ASSERT_TRUE(seen.first_violation);
+  EXPECT_EQ(seen.first_violation->joint, 0);
+  EXPECT_DOUBLE_EQ(seen.first_violation->time, tb);
+  EXPECT_TRUE(std::isinf(seen.first_violation->value));
+  const VerificationReport fine = verify(model, &dyn, smooth, T, opt);
+  EXPECT_TRUE(fine.verified()) << toString(fine.verdict);
+  EXPECT_EQ(fine.velocity_jumps, 0);
+  opt.boundary_times = {std::nan("")};
+  EXPECT_THROW(verify(model, &dyn, smooth, T, opt), std::invalid_argument);
+}
+
 // Issue 11, item 1: q̇ that disagrees with the motion of q (here q moves, q̇ claims rest).
 TEST(Verification, InconsistentDerivatives) {
   const RobotModel robot = loadRobot("planar2");

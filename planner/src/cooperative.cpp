@@ -1079,6 +1079,7 @@ struct CooperativeProblem::Impl {
       VerifyOptions o = req.verify;
       o.check_collision = collision;
       o.collision.object = objectPlacedByCarrier(req.carriers);
+      for (int i = 0; i + 1 < motion->segmentCount(); ++i) o.boundary_times.push_back(motion->segmentEnd(i, scale));
       const TrajectorySampler sampler = [&](double t, Eigen::Ref<VecX> q, Eigen::Ref<VecX> qd, Eigen::Ref<VecX> qdd) {
         motion->evaluateJoints(t, scale, q, qd, qdd);
       };

@@ -107,6 +107,8 @@ void VerifyOptions::validate() const {
     throw std::invalid_argument("VerifyOptions: position_resolution must be finite and >= 0");
   for (const double t : check_times)
     if (!std::isfinite(t)) throw std::invalid_argument("VerifyOptions: check_times must be finite");
+  for (const double t : boundary_times)
+    if (!std::isfinite(t)) throw std::invalid_argument("VerifyOptions: boundary_times must be finite");
   if (!(clearance_period >= 0.0)) throw std::invalid_argument("VerifyOptions: clearance_period must be >= 0");
   if (!(beta >= 0.0 && beta <= 1.0)) throw std::invalid_argument("VerifyOptions: beta must be in [0, 1]");
   if (!(tolerance >= 0.0)) throw std::invalid_argument("VerifyOptions: tolerance must be >= 0");
@@ -550,6 +552,35 @@ VerificationReport verify(const CollisionModel& model, InverseDynamics* dynamics
     }
   }
   if (collision_found) rep.min_clearance = 0.0;
+
+  // Piece boundaries of the sampled motion: q̇ (and q̈ under jerk limits) just before and just
+  // after, 2 ε apart. A motion within its acceleration bound changes q̇ by at most 2 ε A there;
+  // anything more is a step (at 1 kHz the grid's own test only sees steps above A h).
+  for (const double tb : opt.boundary_times) {
+    if (!(tb > 0.0 && tb < duration)) continue;
+    const double eps = 1e-9 * std::max(1.0, tb);
+    const double ta = std::max(0.0, tb - eps), tc = std::min(duration, tb + eps), dt = tc - ta;
+    sampler(ta, q_prev, qd_prev, qdd_prev);
+    sampler(tc, q, qd, qdd);
+    for (int j = 0; j < n; ++j) {
+      const JointLimits& l = joints[static_cast<std::size_t>(j)].limits;
+      const std::string& name = joints[static_cast<std::size_t>(j)].name;
+      if (std::abs(qd[j] - qd_prev[j]) > accelerationBound(l) * dt * tol + 1e-9 * l.v_max) {
+        ++rep.velocity_jumps;
+        addViolation(rep,
+                     Violation{Verdict::AccelerationLimit, j, name, tb, q, std::numeric_limits<double>::infinity(),
+                               accelerationBound(l)},
+                     true);
+      }
+      if (l.j_max > 0.0 && std::abs(qdd[j] - qdd_prev[j]) > l.j_max * dt * tol + 1e-9 * l.a_max) {
+        ++rep.acceleration_jumps;
+        if (opt.check_jerk)
+          addViolation(rep,
+                       Violation{Verdict::JerkLimit, j, name, tb, q, std::numeric_limits<double>::infinity(), l.j_max},
+                       true);
+      }
+    }
+  }
 
   rep.criteria.duration = duration;
   rep.criteria.mixed = opt.beta * duration + (1.0 - opt.beta) * rep.criteria.quadratic_effort;

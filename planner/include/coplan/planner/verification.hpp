@@ -116,6 +116,12 @@ struct VerifyOptions {
   /// Extra times (s, within [0, duration]) checked besides the grid, e.g. the rows of a
   /// trajectory file; not kept as output samples.
   std::vector<double> check_times;
+  /// Times (s, strictly inside (0, duration)) where a sampler's motion changes piece, such as the
+  /// segment ends of a cooperative motion: the velocity is compared 1 ns before and after each
+  /// (the finite-difference test of the grid on a 2 ns interval), so a step in it is a velocity
+  /// jump (AccelerationLimit of infinite value) however small; with jerk limits the acceleration
+  /// too (acceleration_jumps). The Trajectory overload checks its own piece boundaries exactly.
+  std::vector<double> boundary_times;
   /// The task is rest to rest: q̇ must be 0 (within tolerance × v_max) at t = 0 and at the end.
   bool require_rest = true;
   /// Absolute resolution of the positions (rad or m) in the consistency test of q against q̇.
