@@ -89,6 +89,10 @@ struct ShapeEntry {
   /// triangle's plane on one side): the hull's distance is then within about that of the
   /// mesh's, so the exact BVH distance is not worth its cost for a mere refinement.
   bool near_convex = true;
+  /// Obstacles only (fixed): world pose of the shape, its inverse and the world bound centre,
+  /// computed once with the model by the same products the queries would make.
+  Pose T_world_fixed = Pose::Identity(), T_fixed_world = Pose::Identity();
+  Vec3 centre_world_fixed = Vec3::Zero();
 };
 
 // Concavity below which a mesh counts as convex for the choice of the exact level (a speed
@@ -289,6 +293,18 @@ struct Element {
   Pose T_world_fixed = Pose::Identity();  ///< obstacles
   bool moving() const { return kind != ElementKind::Obstacle; }
 };
+
+// World pose of shape s of element E (TE = E's world pose), its inverse and the world centre of
+// its bound: an obstacle's are fixed (ShapeEntry::T_world_fixed, bit for bit the same products).
+inline Pose shapePose(const Element& E, const ShapeEntry& s, const Pose& TE) {
+  return E.moving() ? Pose(TE * s.T_element_shape) : s.T_world_fixed;
+}
+inline Pose shapePoseInverse(const Element& E, const ShapeEntry& s, const Pose& TE) {
+  return E.moving() ? Pose((TE * s.T_element_shape).inverse(Eigen::Isometry)) : s.T_fixed_world;
+}
+inline Vec3 shapeCentre(const Element& E, const ShapeEntry& s, const Pose& TE) {
+  return E.moving() ? Vec3(TE * s.bound.center) : s.centre_world_fixed;
+}
 
 struct PairEntry {
   int a, b;
@@ -645,7 +661,7 @@ bool cascadeOverlap(const ModelImpl& m, WsImpl& w, const PairEntry& p, double ma
   const Pose& TA = w.T_world_element[a_id];
   for (const ShapeEntry& sb : B->shapes) {
     // A's spheres in sb's frame: one transform per shape instead of world centres.
-    const Pose T_b_A = (TB * sb.T_element_shape).inverse(Eigen::Isometry) * TA;
+    const Pose T_b_A = shapePoseInverse(*B, sb, TB) * TA;
     for (int i = A->sphere_begin; i < A->sphere_end; ++i) {
       ++tests;
       if (sphereMayTouchLocal(sb, T_b_A * m.spheres[i].center, m.spheres[i].radius + margin)) return true;
@@ -680,14 +696,14 @@ bool exactCollide(const ModelImpl& m, WsImpl& w, const PairEntry& p, double marg
   const std::size_t nb = B.shapes.size();
   for (std::size_t ia = 0; ia < A.shapes.size(); ++ia) {
     const ShapeEntry& sa = A.shapes[ia];
-    const Vec3 ca = TA * sa.bound.center;
-    const Pose Ta = TA * sa.T_element_shape;
+    const Vec3 ca = shapeCentre(A, sa, TA);
+    const Pose Ta = shapePose(A, sa, TA);
     if (!spheresMayTouchShape(m, TB, B, sa, Ta, margin)) continue;
     for (std::size_t ib = 0; ib < nb; ++ib) {
       const ShapeEntry& sb = B.shapes[ib];
       const double r = sa.bound.radius + sb.bound.radius + margin;
-      if ((ca - TB * sb.bound.center).squaredNorm() > r * r) continue;
-      const Pose Tb = TB * sb.T_element_shape;
+      if ((ca - shapeCentre(B, sb, TB)).squaredNorm() > r * r) continue;
+      const Pose Tb = shapePose(B, sb, TB);
       if (!spheresMayTouchShape(m, TA, A, sb, Tb, margin)) continue;
       if (dirs && dirs[ia * nb + ib].squaredNorm() > 0.0 &&
           separatingGap(sa, Ta, sb, Tb, Ta.linear() * dirs[ia * nb + ib]) > margin)
@@ -732,15 +748,15 @@ void exactDistance(const ModelImpl& m, WsImpl& w, int pair, double& best, Collis
   w.part_order.clear();
   for (std::size_t ia = 0; ia < A.shapes.size(); ++ia) {
     const ShapeEntry& sa = A.shapes[ia];
-    const Vec3 ca = TA * sa.bound.center;
+    const Vec3 ca = shapeCentre(A, sa, TA);
     for (std::size_t ib = 0; ib < nb; ++ib) {
       const ShapeEntry& sb = B.shapes[ib];
-      double lb = (ca - TB * sb.bound.center).norm() - sa.bound.radius - sb.bound.radius;
+      double lb = (ca - shapeCentre(B, sb, TB)).norm() - sa.bound.radius - sb.bound.radius;
       if (lb >= best) continue;
       const Vec3& dir = dirs[ia * nb + ib];
       if (dir.squaredNorm() > 0.0) {
-        const Pose Ta = TA * sa.T_element_shape;
-        lb = std::max(lb, separatingGap(sa, Ta, sb, TB * sb.T_element_shape, Ta.linear() * dir));
+        const Pose Ta = shapePose(A, sa, TA);
+        lb = std::max(lb, separatingGap(sa, Ta, sb, shapePose(B, sb, TB), Ta.linear() * dir));
         if (lb >= best) continue;
       }
       w.part_order.emplace_back(lb, static_cast<int>(ia * nb + ib));
@@ -757,8 +773,8 @@ void exactDistance(const ModelImpl& m, WsImpl& w, int pair, double& best, Collis
     const std::size_t ia = static_cast<std::size_t>(k) / nb, ib = static_cast<std::size_t>(k) % nb;
     const ShapeEntry& sa = A.shapes[ia];
     const ShapeEntry& sb = B.shapes[ib];
-    const Pose Ta = TA * sa.T_element_shape;
-    const Pose Tb = TB * sb.T_element_shape;
+    const Pose Ta = shapePose(A, sa, TA);
+    const Pose Tb = shapePose(B, sb, TB);
     if (sa.hull != sa.geom || sb.hull != sb.geom) {
       w.dres.clear();
       fcl::distance(sa.hull.get(), Ta, sb.hull.get(), Tb, w.dreq, w.dres);
@@ -1145,12 +1161,12 @@ double certifiedPairBound(const ModelImpl& m, WsImpl& w, int pi, double target, 
     const Pose& TA = w.T_world_element[a_id];
     const Vec3& ca = w.bound_centres[a_id];
     for (const ShapeEntry& sb : B->shapes) {
-      const double lbs = (ca - TB * sb.bound.center).norm() - A->bound.radius - sb.bound.radius;
+      const double lbs = (ca - shapeCentre(*B, sb, TB)).norm() - A->bound.radius - sb.bound.radius;
       if (lbs > target) {
         lb1 = std::min(lb1, lbs);
         continue;
       }
-      const Pose Tb = TB * sb.T_element_shape;
+      const Pose Tb = shapePose(*B, sb, TB);
       // A's bounding sphere against the primitive itself (far tighter than the primitive's
       // circumsphere for walls and boards): one exact test for all of A's spheres.
       const double lbe = pointShapeDistance(sb, Tb, ca) - A->bound.radius;
@@ -1219,10 +1235,10 @@ double certifiedPairBound(const ModelImpl& m, WsImpl& w, int pi, double target, 
         continue;
       }
       if (!have_ta) {
-        Ta = TA * sa.T_element_shape;
+        Ta = shapePose(EA, sa, TA);
         have_ta = true;
       }
-      const Pose Tb = TB * sb.T_element_shape;
+      const Pose Tb = shapePose(EB, sb, TB);
       Vec3& dir = dirs[ia * nb + ib];
       auto enough = [&](double gap) { return gap > target || (gap > contact && target - gap > refine_gap); };
       double kept = floor;  // this shape pair's best bound so far
@@ -1244,7 +1260,7 @@ double certifiedPairBound(const ModelImpl& m, WsImpl& w, int pi, double target, 
           from = TA * ca;
           ok = closestPointOnPrimitive(sb, Tb, from, to);
         } else {
-          to = TB * sb.bound.center;
+          to = shapeCentre(EB, sb, TB);
           ok = closestPointOnPrimitive(sa, Ta, to, from);
         }
         if (ok) {
@@ -1656,7 +1672,13 @@ CollisionModel::CollisionModel(const CollisionScene& scene, const std::string& s
     el.kind = ElementKind::Obstacle;
     el.name = o.name;
     el.T_world_fixed = o.T_world_obstacle;
-    addElement(std::move(el), o.shapes, o.spheres);
+    const int e = addElement(std::move(el), o.shapes, o.spheres);
+    Element& added = m.elements[static_cast<std::size_t>(e)];
+    for (ShapeEntry& sh : added.shapes) {
+      sh.T_world_fixed = added.T_world_fixed * sh.T_element_shape;
+      sh.T_fixed_world = sh.T_world_fixed.inverse(Eigen::Isometry);
+      sh.centre_world_fixed = added.T_world_fixed * sh.bound.center;
+    }
   }
   if (scene.object) {
     const CarriedObject& o = *scene.object;
