@@ -362,6 +362,37 @@ TEST(Verification, BoundaryTimesCatchSmallVelocitySteps) {
   EXPECT_THROW(verify(model, &dyn, smooth, T, opt), std::invalid_argument);
 }
 
+// retime's gravity check (s → ∞) prepares every state like verify() does: a load that a
+// dynamics sets up in prepare() (here: one that exists only after t = 0.6 s) is the state's own,
+// not whatever the last verified state left behind.
+TEST(Verification, RetimeGravityCheckPreparesEveryState) {
+  const RobotModel robot = loadRobot("planar2");
+  const CollisionModel model = scene(robot);
+  struct TimedLoad : InverseDynamics {
+    double t = 0.0, effort = 0.0;
+    int robotCount() const override { return 1; }
+    void prepare(double time, const Eigen::Ref<const VecX>&, const Eigen::Ref<const VecX>&,
+                 const Eigen::Ref<const VecX>&) override {
+      t = time;
+    }
+    void compute(int, const Eigen::Ref<const VecX>&, const Eigen::Ref<const VecX>&, const Eigen::Ref<const VecX>&,
+                 Eigen::Ref<VecX> tau) override {
+      tau.setZero();
+      if (t > 0.6) tau[0] = 2.0 * effort;
+    }
+  } dyn;
+  dyn.effort = robot.joints[0].limits.effort_max;
+  const Trajectory traj = swing(robot);
+  ASSERT_GT(traj.duration(), 0.6);
+  VerifyOptions opt;
+  opt.check_collision = false;
+  const RetimeResult r = retime(model, &dyn, traj, opt);
+  EXPECT_EQ(r.status, RetimeStatus::Infeasible);
+  ASSERT_TRUE(r.gravity_violation);
+  EXPECT_GT(r.gravity_violation->time, 0.6);
+  EXPECT_LT(r.gravity_violation->time, 0.6 + 2e-3);
+}
+
 // Issue 11, item 1: q̇ that disagrees with the motion of q (here q moves, q̇ claims rest).
 TEST(Verification, InconsistentDerivatives) {
   const RobotModel robot = loadRobot("planar2");

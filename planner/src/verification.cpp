@@ -683,6 +683,7 @@ RetimeResult retime(const CollisionModel& model, InverseDynamics* dynamics, cons
       const double t = k == intervals ? T : static_cast<double>(k) * h;
       trajectory.evaluate(t, q, qd, qdd);
       qd_slow = qd * 1e-9;
+      dynamics->prepare(t, q, qd_slow, zero);  // a shared load at rest, as verify() would set it up
       computeTorques(model, *dynamics, q, qd_slow, zero, tau);
       for (int j = 0; j < n; ++j) {
         const double limit = joints[static_cast<std::size_t>(j)].limits.effort_max;
