@@ -92,52 +92,54 @@ void CooperativeMotion::splineAt(int k, double h, double u, Eigen::Ref<VecX> q, 
   d2 = mk * (w / h) + mk1 * (u / h);
 }
 
-void CooperativeMotion::locate(double tau, std::size_t& i, int& k, double& u, double& s, double& sd,
-                               double& sdd) const {
-  i = static_cast<std::size_t>(std::lower_bound(t_.begin(), t_.end(), tau) - t_.begin());
-  i = std::min(i, seg_.size() - 1);
-  const Segment& g = seg_[i];
+std::size_t CooperativeMotion::segmentAt(double tau) const {
+  const auto i = static_cast<std::size_t>(std::lower_bound(t_.begin(), t_.end(), tau) - t_.begin());
+  return std::min(i, seg_.size() - 1);
+}
+
+double CooperativeMotion::sigma(const PathPoint& p) const {
+  const Segment& g = seg_[p.seg];
+  return std::clamp((p.k - g.k0) * g.h + p.u, 0.0, 1.0);
+}
+
+CooperativeMotion::PathPoint CooperativeMotion::locate(double tau) const {
+  PathPoint r;
+  r.seg = segmentAt(tau);
+  const Segment& g = seg_[r.seg];
   // Grid interval: constant s̈ from (s_p, ṡ_p) at t_p.
   const auto first = gt_.begin() + g.g0;
   int j = static_cast<int>(std::upper_bound(first, first + g.count, tau) - first) - 1;
   j = std::clamp(j, 0, g.count - 1);
   const auto p = static_cast<std::size_t>(g.g0 + j);
   const double delta = gs_[p + 1] - gs_[p];
-  sdd = (gsd_[p + 1] * gsd_[p + 1] - gsd_[p] * gsd_[p]) / (2.0 * delta);
+  r.sdd = (gsd_[p + 1] * gsd_[p + 1] - gsd_[p] * gsd_[p]) / (2.0 * delta);
   const double dt = std::max(0.0, tau - gt_[p]);
-  sd = std::max(0.0, gsd_[p] + sdd * dt);
-  s = std::clamp(gs_[p] + gsd_[p] * dt + 0.5 * sdd * dt * dt, gs_[p], gs_[p + 1]);
-  k = g.k0 + j;
-  u = std::clamp((s - gs_[p]) / g.ell, 0.0, g.h);
+  r.sd = std::max(0.0, gsd_[p] + r.sdd * dt);
+  r.s = std::clamp(gs_[p] + gsd_[p] * dt + 0.5 * r.sdd * dt * dt, gs_[p], gs_[p + 1]);
+  r.k = g.k0 + j;
+  r.u = std::clamp((r.s - gs_[p]) / g.ell, 0.0, g.h);
+  return r;
 }
 
 void CooperativeMotion::pathState(double t, double scale, double& s, double& sd, double& sdd) const {
   s = sd = sdd = 0.0;
   if (!topp_ || seg_.empty()) return;
-  std::size_t i;
-  int k;
-  double u;
-  locate(std::clamp(t / scale, 0.0, duration()), i, k, u, s, sd, sdd);
-  sd /= scale;
-  sdd /= scale * scale;
+  const PathPoint p = locate(std::clamp(t / scale, 0.0, duration()));
+  s = p.s;
+  sd = p.sd / scale;
+  sdd = p.sdd / (scale * scale);
 }
 
 void CooperativeMotion::evaluateObject(double t, double scale, Pose& T, dynamics::ObjectMotion& m) const {
   const double tau = std::clamp(t / scale, 0.0, duration());
   if (topp_) {
-    std::size_t i;
-    int k;
-    double u, s, sd, sdd;
-    locate(tau, i, k, u, s, sd, sdd);
-    const Segment& g = seg_[i];
+    const PathPoint p = locate(tau);
+    const Segment& g = seg_[p.seg];
     // σ = (s − S)/ℓ, σ̇ = ṡ/ℓ, σ̈ = s̈/ℓ.
-    const double sigma = std::clamp((k - g.k0) * g.h + u, 0.0, 1.0);
-    objectAt(g, sigma, sd / (g.ell * scale), sdd / (g.ell * scale * scale), T, m);
+    objectAt(g, sigma(p), p.sd / (g.ell * scale), p.sdd / (g.ell * scale * scale), T, m);
     return;
   }
-  std::size_t i = static_cast<std::size_t>(std::lower_bound(t_.begin(), t_.end(), tau) - t_.begin());
-  i = std::min(i, seg_.size() - 1);
-  const Segment& g = seg_[i];
+  const Segment& g = seg_[segmentAt(tau)];
   double s = 0, sd = 0, sdd = 0;
   g.law.evaluate(tau - g.t0, s, sd, sdd);
   objectAt(g, s, sd / scale, sdd / (scale * scale), T, m);
@@ -148,21 +150,16 @@ void CooperativeMotion::evaluateJoints(double t, double scale, Eigen::Ref<VecX> 
   const double tau = std::clamp(t / scale, 0.0, duration());
   if (topp_) {
     // q(s(t)): q̇ = q' ṡ, q̈ = q' s̈ + q'' ṡ², q' = q_σ/ℓ, q'' = q_σσ/ℓ².
-    std::size_t i;
-    int k;
-    double u, s, sd, sdd;
-    locate(tau, i, k, u, s, sd, sdd);
-    const Segment& g = seg_[i];
-    splineAt(k, g.h, u, q, qd, qdd);
+    const PathPoint p = locate(tau);
+    const Segment& g = seg_[p.seg];
+    splineAt(p.k, g.h, p.u, q, qd, qdd);
     const double r1 = 1.0 / (g.ell * scale);
-    qdd *= sd * sd * r1 * r1;
-    qdd += qd * (sdd * r1 / scale);
-    qd *= sd * r1;
+    qdd *= p.sd * p.sd * r1 * r1;
+    qdd += qd * (p.sdd * r1 / scale);
+    qd *= p.sd * r1;
     return;
   }
-  std::size_t i = static_cast<std::size_t>(std::lower_bound(t_.begin(), t_.end(), tau) - t_.begin());
-  i = std::min(i, seg_.size() - 1);
-  const Segment& g = seg_[i];
+  const Segment& g = seg_[segmentAt(tau)];
   const double h = g.h, x = tau - g.t0;
   const int j = std::clamp(static_cast<int>(std::floor(x / h)), 0, g.count - 1);
   const double u = std::clamp(x - j * h, 0.0, h);
@@ -841,19 +838,18 @@ struct CooperativeBuilder {
                            double t, VecX& a, VecX& b, VecX& c, double& sd, double& sdd) {
     if (!m.topp_) throw std::invalid_argument("cooperativeToppCoefficients: the motion is not timed by TOPP-RA");
     if (m.n_ != model.dof()) throw std::invalid_argument("cooperativeToppCoefficients: the motion is not of this model");
-    std::size_t i;
-    int k;
-    double u, s;
-    m.locate(std::clamp(t, 0.0, m.duration()), i, k, u, s, sd, sdd);
-    const CooperativeMotion::Segment& g = m.seg_[i];
+    const CooperativeMotion::PathPoint p = m.locate(std::clamp(t, 0.0, m.duration()));
+    sd = p.sd;
+    sdd = p.sdd;
+    const CooperativeMotion::Segment& g = m.seg_[p.seg];
     const int n = m.n_;
     VecX q(n), d1(n), d2(n);
-    m.splineAt(k, g.h, u, q, d1, d2);
+    m.splineAt(p.k, g.h, p.u, q, d1, d2);
     d1 /= g.ell;
     d2 /= g.ell * g.ell;
     a.resize(n), b.resize(n), c.resize(n);
     CooperativeToppTerms terms(model, req);
-    return terms.eval(m, g, std::clamp((k - g.k0) * g.h + u, 0.0, 1.0), q, d1, d2, a, b, c);
+    return terms.eval(m, g, m.sigma(p), q, d1, d2, a, b, c);
   }
 };
 

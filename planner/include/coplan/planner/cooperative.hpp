@@ -137,8 +137,17 @@ class CooperativeMotion {
   void objectAt(const Segment& g, double s, double sd, double sdd, Pose& T, dynamics::ObjectMotion& m) const;
   /// Spline value and first two derivatives (in its variable) at offset u from knot column k.
   void splineAt(int k, double h, double u, Eigen::Ref<VecX> q, Eigen::Ref<VecX> d1, Eigen::Ref<VecX> d2) const;
-  /// TOPP: segment, knot column, offset in σ and s, ṡ, s̈ at time tau (unscaled).
-  void locate(double tau, std::size_t& seg, int& k, double& u, double& s, double& sd, double& sdd) const;
+  /// Index of the segment that holds time tau (unscaled; the last one past the end).
+  std::size_t segmentAt(double tau) const;
+  /// TOPP: where time tau (unscaled) is: segment, knot column k, offset u in σ from it, and s,
+  /// ṡ, s̈; sigma() the segment parameter σ in [0, 1].
+  struct PathPoint {
+    std::size_t seg = 0;
+    int k = 0;
+    double u = 0.0, s = 0.0, sd = 0.0, sdd = 0.0;
+  };
+  PathPoint locate(double tau) const;
+  double sigma(const PathPoint& p) const;
   bool topp_ = false;
   std::vector<double> gs_, gsd_, gt_;  // TOPP grid: s, ṡ, t
   int n_ = 0;
