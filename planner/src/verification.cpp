@@ -182,6 +182,29 @@ void addViolation(VerificationReport& rep, Violation v, bool win_ties) {
   rep.verdict = rep.first_violation->kind;
 }
 
+// Joint j across a piece boundary at tb (q: the state there): a change of q̇ by dv beyond
+// dv_allow is a velocity jump (an AccelerationLimit violation of infinite value); with a jerk
+// limit, a change of q̈ by da beyond da_allow (when `accel` is set) an acceleration step, counted
+// and with check_jerk a JerkLimit violation of infinite value.
+void boundaryStep(VerificationReport& rep, const JointInfo& ji, int j, double tb, const VecX& q, double dv,
+                  double dv_allow, double da, double da_allow, bool accel, bool check_jerk) {
+  const JointLimits& l = ji.limits;
+  if (dv > dv_allow) {
+    ++rep.velocity_jumps;
+    addViolation(rep,
+                 Violation{Verdict::AccelerationLimit, j, ji.name, tb, q, std::numeric_limits<double>::infinity(),
+                           accelerationBound(l)},
+                 true);
+  }
+  if (l.j_max > 0.0 && accel && da > da_allow) {
+    ++rep.acceleration_jumps;
+    if (check_jerk)
+      addViolation(rep,
+                   Violation{Verdict::JerkLimit, j, ji.name, tb, q, std::numeric_limits<double>::infinity(), l.j_max},
+                   true);
+  }
+}
+
 // S = max over robots of sum_j R_j A_j (R_j the lever arm): between two states h apart, a
 // motion with |q̈_j| <= A_j stays within A_j h²/8 of the joint-space chord on every joint, so
 // no point of a robot (or of what it carries) is farther than S h²/8 from where the chord puts it.
@@ -563,22 +586,10 @@ VerificationReport verify(const CollisionModel& model, InverseDynamics* dynamics
     sampler(ta, q_prev, qd_prev, qdd_prev);
     sampler(tc, q, qd, qdd);
     for (int j = 0; j < n; ++j) {
-      const JointLimits& l = joints[static_cast<std::size_t>(j)].limits;
-      const std::string& name = joints[static_cast<std::size_t>(j)].name;
-      if (std::abs(qd[j] - qd_prev[j]) > accelerationBound(l) * dt * tol + 1e-9 * l.v_max) {
-        ++rep.velocity_jumps;
-        addViolation(rep,
-                     Violation{Verdict::AccelerationLimit, j, name, tb, q, std::numeric_limits<double>::infinity(),
-                               accelerationBound(l)},
-                     true);
-      }
-      if (l.j_max > 0.0 && std::abs(qdd[j] - qdd_prev[j]) > l.j_max * dt * tol + 1e-9 * l.a_max) {
-        ++rep.acceleration_jumps;
-        if (opt.check_jerk)
-          addViolation(rep,
-                       Violation{Verdict::JerkLimit, j, name, tb, q, std::numeric_limits<double>::infinity(), l.j_max},
-                       true);
-      }
+      const JointInfo& ji = joints[static_cast<std::size_t>(j)];
+      const JointLimits& l = ji.limits;
+      boundaryStep(rep, ji, j, tb, q, std::abs(qd[j] - qd_prev[j]), accelerationBound(l) * dt * tol + 1e-9 * l.v_max,
+                   std::abs(qdd[j] - qdd_prev[j]), l.j_max * dt * tol + 1e-9 * l.a_max, true, opt.check_jerk);
     }
   }
 
@@ -618,25 +629,11 @@ VerificationReport verify(const CollisionModel& model, InverseDynamics* dynamics
       qddr.setZero();
     }
     for (int j = 0; j < n; ++j) {
-      const JointLimits& l = joints[static_cast<std::size_t>(j)].limits;
-      if (std::abs(qdr[j] - qdl[j]) > 1e-9 * l.v_max) {
-        ++rep.velocity_jumps;
-        addViolation(rep,
-                     Violation{Verdict::AccelerationLimit, j, joints[static_cast<std::size_t>(j)].name, tb, qr,
-                               std::numeric_limits<double>::infinity(), accelerationBound(l)},
-                     true);
-      }
+      const JointInfo& ji = joints[static_cast<std::size_t>(j)];
       // An acceleration step (infinite jerk). At the two ends with require_rest the sampled
       // check has already counted it (q̈ != 0 at a rest end).
-      if (l.j_max > 0.0 && !(options.require_rest && (b == 0 || end)) &&
-          std::abs(qddr[j] - qddl[j]) > 1e-9 * l.a_max) {
-        ++rep.acceleration_jumps;
-        if (options.check_jerk)
-          addViolation(rep,
-                       Violation{Verdict::JerkLimit, j, joints[static_cast<std::size_t>(j)].name, tb, qr,
-                                 std::numeric_limits<double>::infinity(), l.j_max},
-                       true);
-      }
+      boundaryStep(rep, ji, j, tb, qr, std::abs(qdr[j] - qdl[j]), 1e-9 * ji.limits.v_max, std::abs(qddr[j] - qddl[j]),
+                   1e-9 * ji.limits.a_max, !(options.require_rest && (b == 0 || end)), options.check_jerk);
     }
   }
   rep.time += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
