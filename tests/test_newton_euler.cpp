@@ -445,7 +445,9 @@ TEST(NewtonEuler, RneaBatchEqualsRneaOnEveryInstructionSet) {
                          dynamics::SimdIsa::Avx512})
     if (dynamics::simdIsaAvailable(isa)) isas.push_back(isa);
   RecordProperty("best_isa", dynamics::simdIsaName(dynamics::bestSimdIsa()));
-  ASSERT_GE(isas.size(), 2u) << "no SIMD kernel available on this machine";
+#if defined(__x86_64__)
+  ASSERT_GE(isas.size(), 2u) << "no SIMD kernel available on an x86-64 machine";  // SSE2 is baseline there
+#endif
   forEachRobot(robots, [&](const RobotModel& base_model) {
     SCOPED_TRACE(base_model.name);
     const RobotModel model = dynamics::withPayload(withRandomFriction(base_model, rng), 0.7, Vec3(0.01, -0.02, 0.05),
@@ -503,7 +505,9 @@ TEST(NewtonEuler, SimdEnvironmentVariableNarrowsTheChoice) {
   ASSERT_TRUE(want == "scalar" || want == "sse2") << "the test knows scalar and sse2, got " << want;
   if (want == "sse2" && !dynamics::simdIsaAvailable(dynamics::SimdIsa::Sse2)) GTEST_SKIP() << "no SSE2 kernel here";
   EXPECT_STREQ(dynamics::simdIsaName(dynamics::bestSimdIsa()), want.c_str());
-  // Best now runs that kernel: bit for bit what asking for it by name gives.
+  // Best now runs that kernel: bit for bit what asking for it by name (parsed here, not by the
+  // library) gives; the kernels differ in their last bits (FMA, lanes of sin/cos).
+  const dynamics::SimdIsa named_isa = want == "scalar" ? dynamics::SimdIsa::Scalar : dynamics::SimdIsa::Sse2;
   const RobotModel model = loadRobot("panda");
   Workspace ws(model);
   std::mt19937_64 rng(3);
@@ -513,10 +517,13 @@ TEST(NewtonEuler, SimdEnvironmentVariableNarrowsTheChoice) {
     Q.col(k) = s.q, Qd.col(k) = s.qd, Qdd.col(k) = s.qdd;
   }
   dynamics::rneaBatch(model, ws, Q, Qd, Qdd, best);
-  dynamics::rneaBatch(model, ws, Q, Qd, Qdd, named, dynamics::standardGravity(), {}, dynamics::bestSimdIsa());
+  dynamics::rneaBatch(model, ws, Q, Qd, Qdd, named, dynamics::standardGravity(), {}, named_isa);
   EXPECT_TRUE((best.array() == named.array()).all());
-  // Every kernel the CPU has stays available by name.
-  EXPECT_TRUE(dynamics::simdIsaAvailable(dynamics::SimdIsa::Scalar));
+#if defined(__x86_64__)
+  // The variable narrows Best only: every kernel the CPU has stays available by name.
+  EXPECT_EQ(dynamics::simdIsaAvailable(dynamics::SimdIsa::Avx2),
+            __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma"));
+#endif
 }
 
 TEST(NewtonEuler, RneaBatchRejectsMismatchedSizes) {
