@@ -22,6 +22,7 @@
 #include "coplan/planner/trajectory.hpp"
 #include "coplan/planner/verification.hpp"
 #include "count_allocations.hpp"
+#include "fuzz.hpp"
 
 namespace {
 
@@ -67,13 +68,7 @@ double bisectionMinimumTime(double h, double vmax, double a, double b, double j)
   return dur(v, a) + dur(v, b) + std::max(0.0, (h - dist(v)) / v);
 }
 
-struct Fuzz {
-  std::mt19937_64 rng;
-  explicit Fuzz(std::uint64_t seed) : rng(seed) {}
-  double uniform(double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng); }
-  double logUniform(double a, double b) { return std::exp(uniform(std::log(a), std::log(b))); }
-  int integer(int a, int b) { return std::uniform_int_distribution<int>(a, b)(rng); }
-};
+using test::Fuzz;
 
 std::string describe(double D, const KinematicLimits& l) {
   std::ostringstream s;

@@ -13,6 +13,7 @@
 
 #include "coplan/planner/time_law.hpp"
 #include "coplan/planner/trajectory.hpp"
+#include "fuzz.hpp"
 
 namespace {
 
@@ -47,12 +48,8 @@ double expectedPeakSpeed(TimeLaw law, double D, double kv, double ka, double kd)
   return std::min(kv, std::sqrt(2 * std::abs(D) * ka * a2 / (ka + a2)));
 }
 
-struct Fuzz {
-  std::mt19937_64 rng;
-  explicit Fuzz(std::uint64_t seed) : rng(seed) {}
-  double uniform(double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng); }
-  double logUniform(double a, double b) { return std::exp(uniform(std::log(a), std::log(b))); }
-  int integer(int a, int b) { return std::uniform_int_distribution<int>(a, b)(rng); }
+struct Fuzz : test::Fuzz {
+  using test::Fuzz::Fuzz;
   // Zero, tiny, short and long displacements of both signs.
   double displacement() {
     const int kind = integer(0, 19);

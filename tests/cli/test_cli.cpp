@@ -57,6 +57,22 @@ class Cli : public ::testing::Test {
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
   }
 
+  /// plan-and-verify `scene` with --time-law topp at 1 kHz rows into `out`: exit 0, TOPP-RA used
+  /// without a note, verified without retiming; its report.json in `rep`. 1 kHz rows: `verify`
+  /// interpolates between rows, and a motion at 100 % of a_max sampled at the scene's 100 Hz
+  /// comes back above it (seen: acceleration-limit).
+  void planToppVerified(const std::string& scene, const fs::path& out, json& rep) {
+    const Outcome r = run({"plan-and-verify", scene, "--time-law", "topp", "--sample-rate", "1000", "--out", out.string()});
+    ASSERT_EQ(r.code, 0) << r.out << r.err;
+    EXPECT_NE(r.out.find("time law: topp"), std::string::npos) << r.out;
+    rep = json::parse(readFile(out / "report.json"));
+    EXPECT_EQ(rep["time_law"], "topp");
+    EXPECT_EQ(rep["time_law_used"], "topp");
+    EXPECT_TRUE(rep["time_law_note"].is_null());
+    EXPECT_EQ(rep["verdict"], "verified");
+    EXPECT_EQ(rep["retime_status"], "not-needed");
+  }
+
   fs::path path(const std::string& name) const { return dir_ / name; }
   fs::path dir_;
 };
@@ -833,17 +849,9 @@ TEST_F(Cli, PlanAndVerifyPlot) {
 TEST_F(Cli, PlanAndVerifyToppLaw) {
   const fs::path out = path("out"), ref = path("ref");
   const std::string scene = (kSource / "scenes/planar2_thesis.yaml").string();
-  // 1 kHz rows: `verify` interpolates between rows, and a motion at 100 % of a_max sampled at the
-  // scene's 100 Hz comes back above it (seen: acceleration-limit).
-  const Outcome r = run({"plan-and-verify", scene, "--time-law", "topp", "--sample-rate", "1000", "--out", out.string()});
-  ASSERT_EQ(r.code, 0) << r.out << r.err;
-  EXPECT_NE(r.out.find("time law: topp"), std::string::npos) << r.out;
-  const json rep = json::parse(readFile(out / "report.json"));
-  EXPECT_EQ(rep["time_law"], "topp");
-  EXPECT_EQ(rep["time_law_used"], "topp");
-  EXPECT_TRUE(rep["time_law_note"].is_null());
-  EXPECT_EQ(rep["verdict"], "verified");
-  EXPECT_EQ(rep["retime_status"], "not-needed");
+  json rep;
+  planToppVerified(scene, out, rep);
+  if (HasFatalFailure()) return;
   // The scene's own law on the same path (same seed) is never faster (docs/time-laws.md §8).
   const Outcome d = run({"plan-and-verify", scene, "--out", ref.string()});
   ASSERT_EQ(d.code, 0) << d.out << d.err;
@@ -858,17 +866,9 @@ TEST_F(Cli, PlanAndVerifyToppLaw) {
 TEST_F(Cli, PlanAndVerifyCooperativeTopp) {
   const fs::path out = path("out"), ref = path("ref"), other = path("other");
   const std::string scene = (kSource / "scenes/two_arm_bar.yaml").string();
-  // 1 kHz rows: `verify` interpolates between rows, and a motion at 100 % of a_max sampled at the
-  // scene's 100 Hz comes back above it (seen: acceleration-limit).
-  const Outcome r = run({"plan-and-verify", scene, "--time-law", "topp", "--sample-rate", "1000", "--out", out.string()});
-  ASSERT_EQ(r.code, 0) << r.out << r.err;
-  EXPECT_NE(r.out.find("time law: topp"), std::string::npos) << r.out;
-  const json rep = json::parse(readFile(out / "report.json"));
-  EXPECT_EQ(rep["time_law"], "topp");
-  EXPECT_EQ(rep["time_law_used"], "topp");
-  EXPECT_TRUE(rep["time_law_note"].is_null());
-  EXPECT_EQ(rep["verdict"], "verified");
-  EXPECT_EQ(rep["retime_status"], "not-needed");
+  json rep;
+  planToppVerified(scene, out, rep);
+  if (HasFatalFailure()) return;
   const Outcome d = run({"plan-and-verify", scene, "--sample-rate", "1000", "--out", ref.string()});
   ASSERT_EQ(d.code, 0) << d.out << d.err;
   const json drep = json::parse(readFile(ref / "report.json"));
