@@ -432,6 +432,12 @@ struct CollisionWorkspace::Impl {
   };
   std::vector<Interval> queue;
   std::vector<Interval> certified;
+  // Per pair, within the current certified motion check: an open interval of the segment's
+  // parameter (lo, hi) on which the pair is proven to keep the clearance (from the bound and
+  // radius of an earlier state of the same check); valid while pair_stamp equals motion_stamp.
+  std::vector<double> pair_lo, pair_hi;
+  std::vector<std::uint64_t> pair_stamp;
+  std::uint64_t motion_stamp = 0;
   int hint = 0;  ///< pair that limited the last certified state (checked first)
   int distance_hint = -1;  ///< closest pair of the last distance query (checked first)
   std::vector<std::pair<double, int>> part_order;  ///< exactDistance's shape pairs (reserved)
@@ -499,6 +505,9 @@ void initWorkspace(const ModelImpl& m, WsImpl& w) {
   w.anchor_slack.assign(m.pairs.size(), 0.0);
   w.anchor_moved.assign(m.pairs.size(), 0.0);
   w.chain_step.assign(m.pairs.size(), 0.0);
+  w.pair_lo.assign(m.pairs.size(), 0.0);
+  w.pair_hi.assign(m.pairs.size(), 0.0);
+  w.pair_stamp.assign(m.pairs.size(), 0);
   w.env_slack.assign(m.moving_ids.size(), 0.0);
   w.env_moved.assign(m.moving_ids.size(), 0.0);
   w.env_step.assign(m.moving_ids.size(), 0.0);
@@ -1462,6 +1471,7 @@ bool certifiedMotion(const ModelImpl& m, WsImpl& w, const Eigen::Ref<const VecX>
   w.queue.clear();
   w.certified.clear();
   w.queue.push_back({0.0, 1.0, true});
+  const std::uint64_t stamp = ++w.motion_stamp;
   std::size_t head = 0;
   while (head < w.queue.size()) {
     const WsImpl::Interval I = w.queue[head++];
@@ -1486,6 +1496,9 @@ bool certifiedMotion(const ModelImpl& m, WsImpl& w, const Eigen::Ref<const VecX>
       const int pi = broad ? w.visit[static_cast<std::size_t>(ip)] : (ip + first < np ? ip + first : ip + first - np);
       const PairEntry& p = m.pairs[static_cast<std::size_t>(pi)];
       if (!classRequested(p.cls, req.collision)) continue;
+      const auto upi = static_cast<std::size_t>(pi);
+      // Proven free on the whole closed interval by an earlier state: its radius here is >= h.
+      if (w.pair_stamp[upi] == stamp && w.pair_lo[upi] < I.lo && I.hi < w.pair_hi[upi]) continue;
       const double s = pairDelta(m, w, p);
       double A, C;
       pairLocal(m, w, p, A, C);
@@ -1502,18 +1515,32 @@ bool certifiedMotion(const ModelImpl& m, WsImpl& w, const Eigen::Ref<const VecX>
         res.last_valid = certifiedPrefix(w);
         return false;
       }
-      // d > keep + need(cap) means the pair's radius exceeds cap = min(h, radius): it can neither
-      // lower the radius found so far nor bring it below h, so its radius is not computed.
-      if (s > 0.0 && d <= keep + need) {
-        // Largest tau with min(s tau, A tau + C tau^2) <= D: the larger of the two roots.
+      // The pair's own radius: the largest tau with min(s tau, A tau + C tau^2) <= D = d - keep
+      // (the larger of the two roots); above cap = min(h, radius) when d > keep + need.
+      double r = std::numeric_limits<double>::infinity();
+      if (s > 0.0) {
         const double D = d - keep;
         const double quad = C > 0.0 ? 2.0 * D / (A + std::sqrt(A * A + 4.0 * C * D))
                                     : (A > 0.0 ? D / A : std::numeric_limits<double>::infinity());
-        const double r = std::max(D / s, quad);
-        if (r < radius) {
-          radius = r;
-          if (radius <= h) w.hint = pi;
-        }
+        r = std::max(D / s, quad);
+      }
+      if (d <= keep + need && r < radius) {
+        radius = r;
+        if (radius <= h) w.hint = pi;
+      }
+      // Remember where the pair is free, for the later states of this check: the union with the
+      // interval known so far when they overlap, else the longer of the two.
+      const double lo = t - r, hi = t + r;
+      if (w.pair_stamp[upi] != stamp) {
+        w.pair_lo[upi] = lo;
+        w.pair_hi[upi] = hi;
+        w.pair_stamp[upi] = stamp;
+      } else if (lo < w.pair_hi[upi] && w.pair_lo[upi] < hi) {
+        w.pair_lo[upi] = std::min(lo, w.pair_lo[upi]);
+        w.pair_hi[upi] = std::max(hi, w.pair_hi[upi]);
+      } else if (hi - lo > w.pair_hi[upi] - w.pair_lo[upi]) {
+        w.pair_lo[upi] = lo;
+        w.pair_hi[upi] = hi;
       }
     }
     if (radius > h) {
