@@ -279,6 +279,28 @@ bool closestPointOnPrimitive(const ShapeEntry& e, const Pose& T_world_shape, con
   return true;
 }
 
+// A mesh part a and a primitive b (either way round), world bound centres ca and cb: the
+// separating gap (separatingGap) along the direction from the mesh part's bound centre to its
+// closest point on the primitive (a wall's normal, for one). That direction is often the
+// separating one, and far cheaper to find than with GJK. False when the pair is not a mesh and a
+// primitive or the centre lies inside the primitive; else `gap` and the unit direction `n`
+// (world, from a to b).
+bool closestPointGap(const ShapeEntry& sa, const Pose& Ta, const Vec3& ca, const ShapeEntry& sb, const Pose& Tb,
+                     const Vec3& cb, double& gap, Vec3& n) {
+  if ((sa.type == ShapeType::Mesh) == (sb.type == ShapeType::Mesh)) return false;
+  Vec3 from, to;
+  if (sb.type != ShapeType::Mesh) {
+    from = ca;
+    if (!closestPointOnPrimitive(sb, Tb, from, to)) return false;
+  } else {
+    to = cb;
+    if (!closestPointOnPrimitive(sa, Ta, to, from)) return false;
+  }
+  n = (to - from).normalized();
+  gap = separatingGap(sa, Ta, sb, Tb, n);
+  return true;
+}
+
 struct Element {
   std::string name;
   ElementKind kind = ElementKind::Obstacle;
@@ -697,7 +719,7 @@ bool geometriesHit(WsImpl& w, const fcl::CollisionGeometryd* a, const Pose& Ta, 
 }
 
 bool exactCollide(const ModelImpl& m, WsImpl& w, const PairEntry& p, double margin, int& tests,
-                  const Vec3* dirs = nullptr) {
+                  Vec3* dirs = nullptr) {
   const Element& A = m.elements[p.a];
   const Element& B = m.elements[p.b];
   const Pose& TA = w.T_world_element[p.a];
@@ -717,6 +739,14 @@ bool exactCollide(const ModelImpl& m, WsImpl& w, const PairEntry& p, double marg
       if (dirs && dirs[ia * nb + ib].squaredNorm() > 0.0 &&
           separatingGap(sa, Ta, sb, Tb, Ta.linear() * dirs[ia * nb + ib]) > margin)
         continue;
+      // A mesh and a primitive: the closest-point direction often separates them (then it is
+      // kept for the pair's next query).
+      double gap;
+      Vec3 n;
+      if (dirs && closestPointGap(sa, Ta, ca, sb, Tb, shapeCentre(B, sb, TB), gap, n) && gap > margin) {
+        dirs[ia * nb + ib] = Ta.linear().transpose() * n;
+        continue;
+      }
       ++tests;
       if (geometriesHit(w, sa.geom.get(), Ta, sb.geom.get(), Tb, margin)) return true;
     }
@@ -1259,23 +1289,12 @@ double certifiedPairBound(const ModelImpl& m, WsImpl& w, int pi, double target, 
         d = std::min(d, kept);
         continue;
       }
-      // A mesh and a primitive: the direction from the mesh part's bound centre to its closest
-      // point on the primitive (a wall's normal, for one) is often the separating one, and far
-      // cheaper to try than GJK.
-      if ((sa.type == ShapeType::Mesh) != (sb.type == ShapeType::Mesh)) {
-        Vec3 from, to;
-        bool ok;
-        if (sb.type != ShapeType::Mesh) {
-          from = TA * ca;
-          ok = closestPointOnPrimitive(sb, Tb, from, to);
-        } else {
-          to = shapeCentre(EB, sb, TB);
-          ok = closestPointOnPrimitive(sa, Ta, to, from);
-        }
-        if (ok) {
+      // A mesh and a primitive: the gap along the closest-point direction.
+      {
+        double gap;
+        Vec3 n;
+        if (closestPointGap(sa, Ta, TA * ca, sb, Tb, shapeCentre(EB, sb, TB), gap, n)) {
           ++res.sphere_tests;
-          const Vec3 n = (to - from).normalized();
-          const double gap = separatingGap(sa, Ta, sb, Tb, n);
           if (gap > kept) {
             kept = gap;
             dir = Ta.linear().transpose() * n;
