@@ -1,6 +1,8 @@
 #include "coplan/geometry/kinematics.hpp"
 
 #include <Eigen/SVD>
+#include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -22,13 +24,39 @@ void checkFrame(const KinematicsWorkspace& ws, int frame) {
 KinematicsWorkspace::KinematicsWorkspace(const RobotModel& model)
     : T_base_frame(static_cast<std::size_t>(model.dof()) + 2, Pose::Identity()),
       q(VecX::Zero(model.dof())),
-      J(Jacobian::Zero(6, model.dof())) {}
+      J(Jacobian::Zero(6, model.dof())),
+      alpha_trig(static_cast<std::size_t>(model.dof()), {std::numeric_limits<double>::quiet_NaN(), 0.0, 0.0}) {}
 
 void forwardKinematics(const RobotModel& model, KinematicsWorkspace& ws, const Eigen::Ref<const VecX>& q) {
   checkSize(model, q.size(), "forwardKinematics");
   const int n = model.dof();
+  if (ws.alpha_trig.size() != static_cast<std::size_t>(n))
+    ws.alpha_trig.assign(static_cast<std::size_t>(n), {std::numeric_limits<double>::quiet_NaN(), 0.0, 0.0});
   ws.T_base_frame[0].setIdentity();
-  for (int j = 0; j < n; ++j) ws.T_base_frame[j + 1] = ws.T_base_frame[j] * model.joints[j].transform(q[j]);  // [2.5]
+  // T_0_(j+1) = T_0_j (j)T_(j+1) [2.5], with (j)T_(j+1) = Rot(x, alpha) Trans(x, d) Rot(z, theta)
+  // Trans(z, r) [2.1] multiplied out: with c0, c1, c2 the columns of R_0_j, the new z axis is
+  // cos(alpha) c2 - sin(alpha) c1, u = cos(alpha) c1 + sin(alpha) c2, the new x and y axes are
+  // cos(theta) c0 + sin(theta) u and cos(theta) u - sin(theta) c0, and the origin moves by
+  // d c0 + r z (about 40 operations instead of a 4 x 4 product; alpha's sine and cosine kept).
+  for (int j = 0; j < n; ++j) {
+    const Joint& J = model.joints[static_cast<std::size_t>(j)];
+    auto& trig = ws.alpha_trig[static_cast<std::size_t>(j)];
+    if (!(trig[0] == J.alpha)) trig = {J.alpha, std::cos(J.alpha), std::sin(J.alpha)};
+    const double ca = trig[1], sa = trig[2];
+    const double theta = J.revolute() ? J.theta + q[j] : J.theta;
+    const double r = J.revolute() ? J.r : J.r + q[j];
+    const double ct = std::cos(theta), st = std::sin(theta);
+    const Pose& P = ws.T_base_frame[static_cast<std::size_t>(j)];
+    Pose& N = ws.T_base_frame[static_cast<std::size_t>(j) + 1];
+    const Vec3 c0 = P.linear().col(0), c1 = P.linear().col(1), c2 = P.linear().col(2);
+    const Vec3 u = ca * c1 + sa * c2;
+    const Vec3 z = ca * c2 - sa * c1;
+    N.linear().col(0) = ct * c0 + st * u;
+    N.linear().col(1) = ct * u - st * c0;
+    N.linear().col(2) = z;
+    N.translation() = P.translation() + J.d * c0 + r * z;
+    N.makeAffine();
+  }
   ws.T_base_frame[n + 1] = ws.T_base_frame[n] * model.T_flange_tool;
   ws.q = q;
 }

@@ -3,6 +3,7 @@
 // 2.6-2.15). Functions take the immutable RobotModel and a KinematicsWorkspace built once
 // from it; they allocate nothing per call.
 
+#include <array>
 #include <vector>
 
 #include "coplan/geometry/robot_model.hpp"
@@ -15,6 +16,9 @@ struct KinematicsWorkspace {
   std::vector<Pose> T_base_frame;  ///< size n+2: T_0_j for j = 0..n, then T_0_PS
   VecX q;                          ///< configuration of the last forwardKinematics call
   Jacobian J;                      ///< scratch, 6 x n
+  /// forwardKinematics' scratch, per joint: {alpha, cos alpha, sin alpha} of the model it last
+  /// saw (recomputed for a joint whose alpha differs).
+  std::vector<std::array<double, 3>> alpha_trig;
   int toolFrame() const { return static_cast<int>(T_base_frame.size()) - 1; }
 };
 
