@@ -366,6 +366,7 @@ GeometryPtr makeGeometry(const Shape& s) {
 struct CollisionModel::Impl {
   std::vector<RobotInstance> robots;
   std::vector<Pose> T_base_world;  ///< per robot: the inverse of its model's T_world_base
+  std::vector<char> base_at_origin;  ///< per robot: T_world_base is exactly the identity
   std::vector<int> offset;  ///< first stacked joint of each robot
   int dof = 0;
   std::vector<Element> elements;
@@ -429,7 +430,7 @@ struct CollisionWorkspace::Impl {
   // (breadth first) and the certified pieces (for last_valid).
   VecX dq;
   std::vector<double> delta;
-  std::vector<int> near_a, near_b;  ///< coverBound's scratch (reserved)
+  std::vector<std::pair<double, int>> near_a, near_b;  ///< coverBound's scratch (reserved)
   std::vector<Vec3> shape_centres;  ///< certifiedPairBound's scratch (reserved)
   std::vector<Pose> shape_poses;    ///< certifiedPairBound's scratch (reserved)
   std::vector<Vec3> sep;  ///< separating directions (Impl::pair_sep), updated by exact queries
@@ -446,6 +447,7 @@ struct CollisionWorkspace::Impl {
   double anchor_keep = 0.0;
   std::array<bool, 4> anchor_classes{};
   std::vector<double> a_suffix;  ///< per element, per state: sum_{i>=k} |dq_i| min(rho_ie(t), R_ie)
+  std::vector<std::uint64_t> lever_stamp;  ///< per element: pose_stamp its a_suffix row was computed at
   std::vector<double> c_suffix;  ///< per lever row, per segment: sum_{i>=k} |dq_i| sigma_i / 2
   std::vector<double> suffix;  ///< per lever row: sum_{i>=k} |dq_i| R_ie (relative bounds of same-robot pairs)
   struct Interval {
@@ -524,6 +526,7 @@ void initWorkspace(const ModelImpl& m, WsImpl& w) {
   w.suffix.assign(m.elem_lever.size(), 0.0);
   w.c_suffix.assign(m.elem_lever.size(), 0.0);
   w.a_suffix.assign(static_cast<std::size_t>(m.a_count), 0.0);
+  w.lever_stamp.assign(m.elements.size(), 0);
   w.anchor_slack.assign(m.pairs.size(), 0.0);
   w.anchor_moved.assign(m.pairs.size(), 0.0);
   w.chain_step.assign(m.pairs.size(), 0.0);
@@ -577,7 +580,12 @@ void updatePoses(const ModelImpl& m, WsImpl& w, const Eigen::Ref<const VecX>& q)
     if (el.kind == ElementKind::Obstacle) continue;  // fixed, set in initWorkspace
     Pose& T = w.T_world_element[e];
     if (el.kind == ElementKind::Body) {
-      T = m.robots[el.robot].model.T_world_base * w.kin[el.robot].T_base_frame[el.body];
+      const Pose& T_base_body = w.kin[el.robot].T_base_frame[el.body];
+      // The identity product is exact, so skipping it changes no bit.
+      if (m.base_at_origin[static_cast<std::size_t>(el.robot)])
+        T = T_base_body;
+      else
+        T = m.robots[el.robot].model.T_world_base * T_base_body;
     } else if (el.kind == ElementKind::Object) {
       const KinematicsWorkspace& k = w.kin[m.object_robot];
       T = m.robots[m.object_robot].model.T_world_base * k.T_base_frame[k.toolFrame()] * m.T_tool_object;
@@ -622,14 +630,14 @@ double coverBound(const ModelImpl& m, WsImpl& w, int a, int b, double near, doub
   double lb = std::numeric_limits<double>::infinity();
   // E's spheres against the other element's bounding sphere (centre c, radius r): the far ones
   // bound the distance, the near ones are listed.
-  auto split = [&](const Element& E, const Vec3& c, double r, std::vector<int>& list) {
+  auto split = [&](const Element& E, const Vec3& c, double r, std::vector<std::pair<double, int>>& list) {
     list.clear();
     for (int i = E.sphere_begin; i < E.sphere_end; ++i) {
       const double d = (w.centres[i] - c).norm() - m.spheres[i].radius - r;
       if (d > near)
         lb = std::min(lb, d);
       else
-        list.push_back(i);
+        list.emplace_back(d, i);
     }
     tests += E.sphere_end - E.sphere_begin;
   };
@@ -637,13 +645,17 @@ double coverBound(const ModelImpl& m, WsImpl& w, int a, int b, double near, doub
   if (w.near_a.empty()) return lb;
   sphereCentres(m, w, b);
   split(B, ca, A.bound.radius, w.near_b);
-  for (const int i : w.near_a) {
+  // A sphere's term against the other's bound is below all its pair terms: not below the
+  // minimum so far, its pairs cannot lower it (the minimum is the same as with all of them).
+  for (const auto& [da, i] : w.near_a) {
+    if (da >= lb) continue;
     const Vec3& ci = w.centres[i];
     const double ri = m.spheres[i].radius;
-    for (const int j : w.near_b) {
+    for (const auto& [db, j] : w.near_b) {
+      if (db >= lb) continue;
       lb = std::min(lb, (ci - w.centres[j]).norm() - ri - m.spheres[j].radius);
+      ++tests;
     }
-    tests += static_cast<int>(w.near_b.size());
     if (lb <= stop) return lb;
   }
   return lb;
@@ -691,8 +703,12 @@ bool cascadeOverlap(const ModelImpl& m, WsImpl& w, const PairEntry& p, double ma
   const Pose& TB = w.T_world_element[b_id];
   const Pose& TA = w.T_world_element[a_id];
   for (const ShapeEntry& sb : B->shapes) {
+    const Pose T_b_world = shapePoseInverse(*B, sb, TB);
+    // A's bounding sphere against the primitive itself (far tighter than the primitive's
+    // circumsphere for walls and boards): one test for all of A's spheres.
+    if (!sphereMayTouchLocal(sb, T_b_world * w.bound_centres[a_id], A->bound.radius + margin)) continue;
     // A's spheres in sb's frame: one transform per shape instead of world centres.
-    const Pose T_b_A = shapePoseInverse(*B, sb, TB) * TA;
+    const Pose T_b_A = T_b_world * TA;
     for (int i = A->sphere_begin; i < A->sphere_end; ++i) {
       ++tests;
       if (sphereMayTouchLocal(sb, T_b_A * m.spheres[i].center, m.spheres[i].radius + margin)) return true;
@@ -1101,52 +1117,55 @@ void segmentBounds(const ModelImpl& m, WsImpl& w) {
 // state t, rho_ke = dist(c_e, axis_k) + r_e (c_e, r_e: the element's bounding sphere) bounds the
 // distance of its points from joint k's axis, and within |u - t| <= tau that distance grows by
 // at most tau sigma_ke, so a point moves at most sum_k |dq_k| (min(rho_ke, R_ke) tau +
-// sigma_ke tau^2 / 2): A_e tau + C_e tau^2 with A from a_suffix, C from c_suffix.
-void stateLevers(const ModelImpl& m, WsImpl& w) {
-  for (int e = 0; e < m.count(); ++e) {
-    const int off = m.a_off[e];
-    if (off < 0) continue;
-    const Element& el = m.elements[e];
-    const RobotModel& rm = m.robots[el.robot].model;
-    const KinematicsWorkspace& kin = w.kin[el.robot];
-    const int n = rm.dof(), o = m.offset[el.robot], row = m.lever_row[e];
-    const Vec3 c = m.T_base_world[static_cast<std::size_t>(el.robot)] * w.bound_centres[e];  // base frame
-    const double rb = el.bound.radius;
-    double acc = 0.0;
-    for (int k = n - 1; k >= 0; --k) {
-      const double R = m.elem_lever[static_cast<std::size_t>(row + k)];
-      double lever = R;
-      if (R > 0.0 && rm.joints[static_cast<std::size_t>(k)].revolute()) {
-        const Pose& F = kin.T_base_frame[static_cast<std::size_t>(k + 1)];
-        const Vec3 v = c - F.translation();
-        const Vec3 z = F.linear().col(2);
-        lever = std::min(R, (v - v.dot(z) * z).norm() + rb);
-      }
-      acc += std::abs(w.dq[o + k]) * lever;
-      w.a_suffix[static_cast<std::size_t>(off + k)] = acc;
+// sigma_ke tau^2 / 2): A_e tau + C_e tau^2 with A from a_suffix, C from c_suffix. Computed for
+// element e on its first use after each updatePoses (most pairs are settled by a bound of an
+// earlier state or their element bounds, and never need it).
+void elementLevers(const ModelImpl& m, WsImpl& w, int e) {
+  const int off = m.a_off[e];
+  if (off < 0 || w.lever_stamp[static_cast<std::size_t>(e)] == w.pose_stamp) return;
+  w.lever_stamp[static_cast<std::size_t>(e)] = w.pose_stamp;
+  const Element& el = m.elements[e];
+  const RobotModel& rm = m.robots[el.robot].model;
+  const KinematicsWorkspace& kin = w.kin[el.robot];
+  const int n = rm.dof(), row = m.lever_row[e];
+  const Vec3 c = m.T_base_world[static_cast<std::size_t>(el.robot)] * w.bound_centres[e];  // base frame
+  const double rb = el.bound.radius;
+  double acc = 0.0;
+  for (int k = n - 1; k >= 0; --k) {
+    const double R = m.elem_lever[static_cast<std::size_t>(row + k)];
+    double lever = R;
+    if (R > 0.0 && rm.joints[static_cast<std::size_t>(k)].revolute()) {
+      const Pose& F = kin.T_base_frame[static_cast<std::size_t>(k + 1)];
+      const Vec3 v = c - F.translation();
+      const Vec3 z = F.linear().col(2);
+      lever = std::min(R, (v - v.dot(z) * z).norm() + rb);
     }
+    acc += std::abs(w.dq[m.offset[el.robot] + k]) * lever;
+    w.a_suffix[static_cast<std::size_t>(off + k)] = acc;
   }
 }
 
 // Element e's terms of the displacement bound A tau + C tau^2 at the current state (all its
 // robot's joints; 0 for obstacles).
-void elementLocal(const ModelImpl& m, const WsImpl& w, int e, double& A, double& C) {
+void elementLocal(const ModelImpl& m, WsImpl& w, int e, double& A, double& C) {
   const int off = m.a_off[e];
   if (off < 0) {
     A = C = 0.0;
     return;
   }
+  elementLevers(m, w, e);
   A = w.a_suffix[static_cast<std::size_t>(off)];
   C = w.c_suffix[static_cast<std::size_t>(m.lever_row[e])];
 }
 
 // Coefficients of pair p's displacement bound min(s tau, A tau + C tau^2) at the current state.
-void pairLocal(const ModelImpl& m, const WsImpl& w, const PairEntry& p, double& A, double& C) {
+void pairLocal(const ModelImpl& m, WsImpl& w, const PairEntry& p, double& A, double& C) {
   A = C = 0.0;
   if (p.rel_elem == -2) return;
   if (p.rel_elem >= 0) {
     const int off = m.a_off[p.rel_elem], row = m.lever_row[p.rel_elem];
     if (off < 0) return;
+    elementLevers(m, w, p.rel_elem);
     A = w.a_suffix[static_cast<std::size_t>(off + p.rel_from)];
     C = w.c_suffix[static_cast<std::size_t>(row + p.rel_from)];
     return;
@@ -1500,8 +1519,7 @@ bool certifiedMotion(const ModelImpl& m, WsImpl& w, const Eigen::Ref<const VecX>
     }
     const double t = 0.5 * (I.lo + I.hi), h = 0.5 * (I.hi - I.lo);
     w.q_state = qa + t * w.dq;
-    updatePoses(m, w, w.q_state);
-    stateLevers(m, w);
+    updatePoses(m, w, w.q_state);  // the lever sums follow on first use (elementLevers)
     ++res.states_checked;
     // Branch and bound over the pairs: a pair is refined only as far as needed to beat the
     // smallest radius found so far (starting at h), and the pair that limited the previous
@@ -1519,9 +1537,23 @@ bool certifiedMotion(const ModelImpl& m, WsImpl& w, const Eigen::Ref<const VecX>
       // Proven free on the whole closed interval by an earlier state: its radius here is >= h.
       if (w.pair_stamp[upi] == stamp && w.pair_lo[upi] < I.lo && I.hi < w.pair_hi[upi]) continue;
       const double s = pairDelta(m, w, p);
+      const double cap = std::min(h, radius);
+      // The element bounds first, against the segment's bound s cap (>= the need): most pairs
+      // end here, without the state's lever sums (certifiedPairBound would return this bound).
+      if (const double lb0 = (w.bound_centres[p.a] - w.bound_centres[p.b]).norm() - m.elements[p.a].bound.radius -
+                             m.elements[p.b].bound.radius;
+          lb0 > keep + s * cap) {
+        ++res.collision.sphere_tests;
+        const double r = s > 0.0 ? (lb0 - keep) / s : std::numeric_limits<double>::infinity();
+        if (w.pair_stamp[upi] != stamp || 2.0 * r > w.pair_hi[upi] - w.pair_lo[upi]) {  // the longer one
+          w.pair_lo[upi] = t - r;
+          w.pair_hi[upi] = t + r;
+          w.pair_stamp[upi] = stamp;
+        }
+        continue;
+      }
       double A, C;
       pairLocal(m, w, p, A, C);
-      const double cap = std::min(h, radius);
       const double need = std::min(s * cap, (A + C * cap) * cap);  // displacement within cap
       const double d = certifiedPairBound(m, w, pi, keep + need, keep, req.refine_gap, res.collision);
       if (!(d > keep)) {
@@ -1695,6 +1727,7 @@ CollisionModel::CollisionModel(const CollisionScene& scene, const std::string& s
     m.dof += r.model.dof();
     m.robots.push_back(r);
     m.T_base_world.push_back(r.model.T_world_base.inverse(Eigen::Isometry));
+    m.base_at_origin.push_back(r.model.T_world_base.matrix() == Eigen::Matrix4d::Identity());
   }
   for (std::size_t r = 0; r < m.robots.size(); ++r) {
     const RobotInstance& ri = m.robots[r];
