@@ -102,6 +102,26 @@ TEST(Kinematics, FramesAreProductsOfJointTransformsForEveryRobot) {
   }
 }
 
+// forwardKinematics keeps each joint's cos/sin(alpha) in the workspace: a model whose alpha
+// changed (the same workspace, a copy of the model with other twists) must get its own.
+TEST(Kinematics, WorkspaceFollowsChangedTwistAngles) {
+  std::mt19937_64 rng(12);
+  RobotModel model = loadRobot("puma560");
+  KinematicsWorkspace ws(model);
+  const VecX q = randomConfig(model, rng);
+  forwardKinematics(model, ws, q);
+  const Pose before = ws.T_base_frame[static_cast<std::size_t>(model.dof())];
+  for (Joint& j : model.joints) j.alpha += 0.3;
+  forwardKinematics(model, ws, q);
+  KinematicsWorkspace fresh(model);
+  forwardKinematics(model, fresh, q);
+  for (int j = 0; j <= model.dof() + 1; ++j)
+    EXPECT_TRUE(ws.T_base_frame[static_cast<std::size_t>(j)].matrix().isApprox(
+        fresh.T_base_frame[static_cast<std::size_t>(j)].matrix(), 1e-14))
+        << "frame " << j;
+  EXPECT_FALSE(ws.T_base_frame[static_cast<std::size_t>(model.dof())].matrix().isApprox(before.matrix(), 1e-3));
+}
+
 TEST(Kinematics, Planar2GraspPointClosedForm) {
   const RobotModel model = loadRobot("planar2");
   ASSERT_EQ(model.dof(), 2);
