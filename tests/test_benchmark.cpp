@@ -170,7 +170,8 @@ TEST(Benchmark, TinyCampaignWritesAnOmplLogThatConvertsToADatabase) {
 // the path when a segment fails a re-check and no repair is found. On MotionBenchMaker
 // box_panda/0011 with this seed, run 1's simplified path went through the box's side (both
 // re-checks flagged it) before the benchmark kept the planner's path in that case. Every
-// returned path must pass the motion validator's check and both re-checks.
+// returned path must pass both re-checks. (Since session 8's changes to the certified check this
+// case no longer reaches the guard; the next test does.)
 TEST(Benchmark, ReturnedPathsPassTheirChecksAfterSimplification) {
   const fs::path shared = test::sharedDir();
   const fs::path fam = shared / "benchmarks/motionbenchmaker/panda/box_panda";
@@ -194,12 +195,75 @@ TEST(Benchmark, ReturnedPathsPassTheirChecksAfterSimplification) {
     EXPECT_FALSE(run.fine_collision);
   }
   EXPECT_GE(solved, 2);
-  // The case above (its run 1) must still be exercised; if a change of the planner or of the
-  // motion check moves it, find another seed whose simplified path fails check().
-  EXPECT_GE(reverted, 1) << "the regression case no longer reaches the guard";
   const std::string text = readAll(log);
   EXPECT_NE(text.find("simplification reverted BOOLEAN"), std::string::npos);
   std::printf("solved %d of 3, simplification reverted in %d\n", solved, reverted);
+  fs::remove_all(dir);
+}
+
+// The values of one run property in an OMPL benchmark log, one per run ("" if absent).
+std::vector<std::string> runColumn(const std::string& text, const std::string& property) {
+  std::istringstream in(text);
+  std::string line;
+  std::vector<std::string> out;
+  while (std::getline(in, line)) {
+    if (line.find(" properties for each run") == std::string::npos) continue;
+    const int n = std::stoi(line);
+    int col = -1;
+    for (int i = 0; i < n && std::getline(in, line); ++i)
+      if (line == property) col = i;
+    std::getline(in, line);  // "N runs"
+    const int runs = std::stoi(line);
+    for (int r = 0; r < runs && std::getline(in, line); ++r) {
+      std::vector<std::string> v;
+      std::istringstream cells(line);
+      for (std::string c; std::getline(cells, c, ';');) {
+        const std::size_t b = c.find_first_not_of(' ');
+        v.push_back(b == std::string::npos ? "" : c.substr(b));
+      }
+      out.push_back(col >= 0 && col < static_cast<int>(v.size()) ? v[static_cast<std::size_t>(col)] : "");
+    }
+    break;
+  }
+  return out;
+}
+
+// The guard itself: with OMPL's discrete validator on bookshelf_small/0013 and this seed (found
+// by a search over seeds, one process each as here), OMPL's simplifier returns a path that
+// fails PathGeometric::check() in one of two runs; the benchmark must return the planner's path
+// instead, say so, and that path must pass check(). If a change of the planner or of the
+// validity checker moves the case, find another (problem, seed) whose simplified path fails
+// check().
+TEST(Benchmark, SimplifiedPathsFailingCheckAreReplacedByThePlannersPath) {
+  const fs::path shared = test::sharedDir();
+  const fs::path fam = shared / "benchmarks/motionbenchmaker/panda/bookshelf_small_panda";
+  if (!fs::exists(fam / "scene0013.yaml")) GTEST_SKIP() << "no MotionBenchMaker problems at " << fam;
+  const Scene s = importMoveItScene((fam / "scene0013.yaml").string(), (fam / "request0013.yaml").string());
+  const fs::path dir = tempDir("simplify_guard");
+  const fs::path log = dir / "bookshelf_small_panda__0013.log";
+  BenchmarkOptions o;
+  o.planners = {"RRTConnect"};
+  o.motion_check = MotionCheck::FixedResolution;
+  o.seed = 4;
+  o.time_limit = 1.0 * test::timeScale();
+  o.trajectory = false;
+  const BenchmarkResult r = runBenchmark(s, "bookshelf_small_panda/0013", "bookshelf_small_panda", 2, log.string(), o);
+  ASSERT_EQ(r.runs.size(), 2u);
+  int reverted = 0;
+  for (const BenchmarkRun& run : r.runs) reverted += run.solved && run.simplification_reverted;
+  EXPECT_GE(reverted, 1) << "the regression case no longer reaches the guard";
+  const std::string text = readAll(log);
+  const std::vector<std::string> solved = runColumn(text, "solved BOOLEAN");
+  const std::vector<std::string> flagged = runColumn(text, "simplification reverted BOOLEAN");
+  const std::vector<std::string> correct = runColumn(text, "simplified correct solution BOOLEAN");
+  ASSERT_EQ(correct.size(), 2u);
+  ASSERT_EQ(flagged.size(), 2u);
+  for (std::size_t i = 0; i < 2; ++i) {
+    EXPECT_EQ(flagged[i], r.runs[i].simplification_reverted ? "1" : "0") << "run " << i;
+    if (solved[i] == "1") {
+      EXPECT_EQ(correct[i], "1") << "run " << i << ": the returned path fails check()";
+    }
+  }
   fs::remove_all(dir);
 }
 
