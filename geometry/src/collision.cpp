@@ -1536,6 +1536,22 @@ bool certifiedMotion(const ModelImpl& m, WsImpl& w, const Eigen::Ref<const VecX>
       const auto upi = static_cast<std::size_t>(pi);
       // Proven free on the whole closed interval by an earlier state: its radius here is >= h.
       if (w.pair_stamp[upi] == stamp && w.pair_lo[upi] < I.lo && I.hi < w.pair_hi[upi]) continue;
+      // Remembers that the pair is free on (t - r, t + r), for the later states of this check:
+      // the union with the interval known so far when they overlap, else the longer of the two.
+      auto remember = [&](double r) {
+        const double lo = t - r, hi = t + r;
+        if (w.pair_stamp[upi] != stamp) {
+          w.pair_lo[upi] = lo;
+          w.pair_hi[upi] = hi;
+          w.pair_stamp[upi] = stamp;
+        } else if (lo < w.pair_hi[upi] && w.pair_lo[upi] < hi) {
+          w.pair_lo[upi] = std::min(lo, w.pair_lo[upi]);
+          w.pair_hi[upi] = std::max(hi, w.pair_hi[upi]);
+        } else if (hi - lo > w.pair_hi[upi] - w.pair_lo[upi]) {
+          w.pair_lo[upi] = lo;
+          w.pair_hi[upi] = hi;
+        }
+      };
       const double s = pairDelta(m, w, p);
       const double cap = std::min(h, radius);
       // The element bounds first, against the segment's bound s cap (>= the need): most pairs
@@ -1544,12 +1560,7 @@ bool certifiedMotion(const ModelImpl& m, WsImpl& w, const Eigen::Ref<const VecX>
                              m.elements[p.b].bound.radius;
           lb0 > keep + s * cap) {
         ++res.collision.sphere_tests;
-        const double r = s > 0.0 ? (lb0 - keep) / s : std::numeric_limits<double>::infinity();
-        if (w.pair_stamp[upi] != stamp || 2.0 * r > w.pair_hi[upi] - w.pair_lo[upi]) {  // the longer one
-          w.pair_lo[upi] = t - r;
-          w.pair_hi[upi] = t + r;
-          w.pair_stamp[upi] = stamp;
-        }
+        remember(s > 0.0 ? (lb0 - keep) / s : std::numeric_limits<double>::infinity());
         continue;
       }
       double A, C;
@@ -1579,20 +1590,7 @@ bool certifiedMotion(const ModelImpl& m, WsImpl& w, const Eigen::Ref<const VecX>
         radius = r;
         if (radius <= h) w.hint = pi;
       }
-      // Remember where the pair is free, for the later states of this check: the union with the
-      // interval known so far when they overlap, else the longer of the two.
-      const double lo = t - r, hi = t + r;
-      if (w.pair_stamp[upi] != stamp) {
-        w.pair_lo[upi] = lo;
-        w.pair_hi[upi] = hi;
-        w.pair_stamp[upi] = stamp;
-      } else if (lo < w.pair_hi[upi] && w.pair_lo[upi] < hi) {
-        w.pair_lo[upi] = std::min(lo, w.pair_lo[upi]);
-        w.pair_hi[upi] = std::max(hi, w.pair_hi[upi]);
-      } else if (hi - lo > w.pair_hi[upi] - w.pair_lo[upi]) {
-        w.pair_lo[upi] = lo;
-        w.pair_hi[upi] = hi;
-      }
+      remember(r);
     }
     if (radius > h) {
       w.certified.push_back(I);  // the closed interval
