@@ -300,6 +300,76 @@ TEST(CertifiedMotion, ChainsStopBeforeObstaclesThatWereFarAtTheAnchor) {
 
 // Random segments against 2 mm boards: every accepted segment is free at 10 000 exact states,
 // and (contrapositive, counted) every segment the dense check finds colliding is rejected.
+// A one-joint arm (a 5 cm ball 1 m from the axis) sweeping 1 rad past a few small balls: the
+// displacement bound (the arc) is nearly attained, so the certified radii are nearly the true
+// free intervals, and a pair skipped on a free interval that does not cover a state's whole
+// interval lets a colliding segment through. (Skipping when the interval covers the middle half
+// of the state's accepts 2 colliding segments of these 20 000.)
+CollisionScene ballArmScene(const std::vector<Vec3>& balls) {
+  RobotModel m;
+  m.name = "arm1";
+  Joint j;
+  j.name = "j1";
+  j.limits = {-4.0, 4.0, 1.0, 1.0, 1.0, 10.0};
+  j.inertial = Inertial::slenderRod(1.0, Vec3::Zero(), Vec3(1.0, 0, 0));
+  m.joints.push_back(j);
+  RobotGeometry g;
+  g.bodies.resize(2);
+  g.bodies[0].name = "base";
+  g.bodies[1].name = "link1";
+  g.bodies[1].shapes.push_back(Shape::sphere(0.05, makePose(Mat3::Identity(), Vec3(1.0, 0, 0))));
+  CollisionScene s;
+  s.robots.push_back(RobotInstance{"arm", m, g});
+  for (std::size_t i = 0; i < balls.size(); ++i) {
+    Obstacle o;
+    o.name = "ball" + std::to_string(i);
+    o.T_world_obstacle = makePose(Mat3::Identity(), Vec3(balls[i].x(), balls[i].y(), 0.0));
+    o.shapes.push_back(Shape::sphere(balls[i].z()));
+    s.obstacles.push_back(o);
+  }
+  return s;
+}
+
+TEST(CertifiedMotion, NearlyTightBoundsNeverPassUnseen) {
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  VecX qa(1), qb(1), q(1);
+  qa << 0.0;
+  qb << 1.0;
+  MotionRequest req;
+  req.resolution = MotionResolution::Certified;
+  MotionResult res;
+  int tried = 0, accepted = 0, rejected_colliding = 0;
+  for (int trial = 0; trial < 20000; ++trial) {
+    std::vector<Vec3> balls;
+    const int n = 2 + static_cast<int>(u(rng) * 3);
+    for (int k = 0; k < n; ++k) {
+      const double th = u(rng), rho = 1.0 + (u(rng) - 0.5) * 0.4, r = 0.005 + u(rng) * 0.045;
+      balls.emplace_back(rho * std::cos(th), rho * std::sin(th), r);
+    }
+    const CollisionModel model(ballArmScene(balls));
+    CollisionWorkspace ws(model);
+    if (!isCollisionFree(model, ws, qa) || !isCollisionFree(model, ws, qb)) continue;
+    ++tried;
+    const bool ok = checkMotion(model, ws, qa, qb, req, res);
+    bool free = true;
+    for (int i = 0; i <= 20000 && free; ++i) {
+      q << i / 20000.0;
+      free = isCollisionFree(model, ws, q);
+    }
+    if (ok) {
+      ++accepted;
+      EXPECT_TRUE(free) << "trial " << trial << ": certified accepted a colliding segment";
+    } else if (!free) {
+      ++rejected_colliding;
+    }
+  }
+  std::cout << "  " << tried << " segments, " << accepted << " accepted, " << rejected_colliding
+            << " rejected and colliding\n";
+  EXPECT_GT(accepted, 1000);
+  EXPECT_GT(rejected_colliding, 1000);
+}
+
 TEST(CertifiedMotion, ThinBoardsNeverPassUnseen) {
   const CollisionModel model(thinBoardScene());
   CollisionWorkspace ws(model);
