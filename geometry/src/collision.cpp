@@ -606,6 +606,12 @@ inline void sphereCentres(const ModelImpl& m, WsImpl& w, int e) {
   for (int s = el.sphere_begin; s < el.sphere_end; ++s) w.centres[s] = T * m.spheres[s].center;
 }
 
+// Lower bound of the distance between elements a and b from their bounding spheres (m; < 0 when
+// they overlap): the first test of every pair query.
+inline double elementBoundGap(const ModelImpl& m, const WsImpl& w, int a, int b) {
+  return (w.bound_centres[a] - w.bound_centres[b]).norm() - m.elements[a].bound.radius - m.elements[b].bound.radius;
+}
+
 bool classRequested(PairClass c, const CollisionRequest& r) {
   switch (c) {
     case PairClass::Self: return r.self;
@@ -749,7 +755,8 @@ bool exactCollide(const ModelImpl& m, WsImpl& w, const PairEntry& p, double marg
     for (std::size_t ib = 0; ib < nb; ++ib) {
       const ShapeEntry& sb = B.shapes[ib];
       const double r = sa.bound.radius + sb.bound.radius + margin;
-      if ((ca - shapeCentre(B, sb, TB)).squaredNorm() > r * r) continue;
+      const Vec3 cb = shapeCentre(B, sb, TB);
+      if ((ca - cb).squaredNorm() > r * r) continue;
       const Pose Tb = shapePose(B, sb, TB);
       if (!spheresMayTouchShape(m, TA, A, sb, Tb, margin)) continue;
       if (dirs && dirs[ia * nb + ib].squaredNorm() > 0.0 &&
@@ -759,7 +766,7 @@ bool exactCollide(const ModelImpl& m, WsImpl& w, const PairEntry& p, double marg
       // kept for the pair's next query).
       double gap;
       Vec3 n;
-      if (dirs && closestPointGap(sa, Ta, ca, sb, Tb, shapeCentre(B, sb, TB), gap, n) && gap > margin) {
+      if (dirs && closestPointGap(sa, Ta, ca, sb, Tb, cb, gap, n) && gap > margin) {
         dirs[ia * nb + ib] = Ta.linear().transpose() * n;
         continue;
       }
@@ -964,8 +971,7 @@ bool checkImpl(const ModelImpl& m, WsImpl& w, const Eigen::Ref<const VecX>& q, c
       const PairEntry& p = m.pairs[static_cast<std::size_t>(i)];
       if (!classRequested(p.cls, req)) return;
       ++res.sphere_tests;
-      const double lb = (w.bound_centres[p.a] - w.bound_centres[p.b]).norm() - m.elements[p.a].bound.radius -
-                        m.elements[p.b].bound.radius;
+      const double lb = elementBoundGap(m, w, p.a, p.b);
       w.order.emplace_back(i == w.distance_hint ? -std::numeric_limits<double>::infinity() : lb, i);
     };
     double best = std::numeric_limits<double>::infinity();
@@ -1204,7 +1210,7 @@ double certifiedPairBound(const ModelImpl& m, WsImpl& w, int pi, double target, 
   const Element* B = &m.elements[p.b];
   int a_id = p.a, b_id = p.b;
   ++res.sphere_tests;
-  const double lb0 = (w.bound_centres[a_id] - w.bound_centres[b_id]).norm() - A->bound.radius - B->bound.radius;
+  const double lb0 = elementBoundGap(m, w, a_id, b_id);
   if (lb0 > target) return lb0;
   // Sphere level: one element's spheres against the other's primitives (exact point-primitive
   // distances) when it has only primitives, else sphere cover against sphere cover.
@@ -1556,9 +1562,7 @@ bool certifiedMotion(const ModelImpl& m, WsImpl& w, const Eigen::Ref<const VecX>
       const double cap = std::min(h, radius);
       // The element bounds first, against the segment's bound s cap (>= the need): most pairs
       // end here, without the state's lever sums (certifiedPairBound would return this bound).
-      if (const double lb0 = (w.bound_centres[p.a] - w.bound_centres[p.b]).norm() - m.elements[p.a].bound.radius -
-                             m.elements[p.b].bound.radius;
-          lb0 > keep + s * cap) {
+      if (const double lb0 = elementBoundGap(m, w, p.a, p.b); lb0 > keep + s * cap) {
         ++res.collision.sphere_tests;
         remember(s > 0.0 ? (lb0 - keep) / s : std::numeric_limits<double>::infinity());
         continue;
