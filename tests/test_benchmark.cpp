@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <string>
 
@@ -172,11 +173,21 @@ TEST(Benchmark, TinyCampaignWritesAnOmplLogThatConvertsToADatabase) {
 // re-checks flagged it) before the benchmark kept the planner's path in that case. Every
 // returned path must pass both re-checks. (Since session 8's changes to the certified check this
 // case no longer reaches the guard; the next test does.)
+// MotionBenchMaker Panda problem `number` of `family` (scene and request), or nothing when the
+// shared problems are not there.
+std::optional<Scene> mbmPanda(const std::string& family, int number) {
+  const fs::path fam = test::sharedDir() / "benchmarks/motionbenchmaker/panda" / family;
+  char scene[32], request[32];
+  std::snprintf(scene, sizeof scene, "scene%04d.yaml", number);
+  std::snprintf(request, sizeof request, "request%04d.yaml", number);
+  if (!fs::exists(fam / scene)) return std::nullopt;
+  return importMoveItScene((fam / scene).string(), (fam / request).string());
+}
+
 TEST(Benchmark, ReturnedPathsPassTheirChecksAfterSimplification) {
-  const fs::path shared = test::sharedDir();
-  const fs::path fam = shared / "benchmarks/motionbenchmaker/panda/box_panda";
-  if (!fs::exists(fam / "scene0011.yaml")) GTEST_SKIP() << "no MotionBenchMaker problems at " << fam;
-  const Scene s = importMoveItScene((fam / "scene0011.yaml").string(), (fam / "request0011.yaml").string());
+  const std::optional<Scene> problem = mbmPanda("box_panda", 11);
+  if (!problem) GTEST_SKIP() << "no MotionBenchMaker problems at " << test::sharedDir();
+  const Scene& s = *problem;
   const fs::path dir = tempDir("simplify");
   const fs::path log = dir / "box_panda__0011.log";
   BenchmarkOptions o;
@@ -235,10 +246,9 @@ std::vector<std::string> runColumn(const std::string& text, const std::string& p
 // validity checker moves the case, find another (problem, seed) whose simplified path fails
 // check().
 TEST(Benchmark, SimplifiedPathsFailingCheckAreReplacedByThePlannersPath) {
-  const fs::path shared = test::sharedDir();
-  const fs::path fam = shared / "benchmarks/motionbenchmaker/panda/bookshelf_small_panda";
-  if (!fs::exists(fam / "scene0013.yaml")) GTEST_SKIP() << "no MotionBenchMaker problems at " << fam;
-  const Scene s = importMoveItScene((fam / "scene0013.yaml").string(), (fam / "request0013.yaml").string());
+  const std::optional<Scene> problem = mbmPanda("bookshelf_small_panda", 13);
+  if (!problem) GTEST_SKIP() << "no MotionBenchMaker problems at " << test::sharedDir();
+  const Scene& s = *problem;
   const fs::path dir = tempDir("simplify_guard");
   const fs::path log = dir / "bookshelf_small_panda__0013.log";
   BenchmarkOptions o;
